@@ -1,0 +1,30 @@
+# The two commands of the README: `make render` and `make test`.
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: render test lint bench clean references
+
+$(STAMP): pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[dev]'
+	touch $(STAMP)
+
+render: $(STAMP)
+	$(VENV)/bin/fray render showcase -o renders/showcase.exr
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check fray tests scenes bench
+
+test: $(STAMP) lint
+	$(VENV)/bin/pytest -q
+
+references: $(STAMP)
+	FRAY_UPDATE_REFERENCES=1 $(VENV)/bin/pytest -q -m slow
+
+bench: $(STAMP)
+	$(PY) bench/throughput.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info
