@@ -1,0 +1,139 @@
+"""Vec: a 3-vector whose components may be numbers, NumPy arrays or traced values.
+
+The paper's curve and surface code never says what a point is made of; it only
+adds, scales and rotates them.  Vec keeps that: the same expression builds a
+point from floats, a whole grid of points from arrays, or a DAG under tracing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import functions as fn
+
+__all__ = ["Vec", "dot", "cross", "length", "normalize", "rotate", "AX", "AY", "AZ"]
+
+
+class Vec:
+    __slots__ = ("x", "y", "z")
+    __array_ufunc__ = None
+
+    def __init__(self, x, y=None, z=None):
+        if y is None and z is None:
+            if isinstance(x, Vec):
+                x, y, z = x.x, x.y, x.z
+            else:
+                x, y, z = x  # any 3-sequence or a (3, ...) array
+        self.x, self.y, self.z = x, y, z
+
+    @staticmethod
+    def of(v) -> Vec:
+        return v if isinstance(v, Vec) else Vec(v)
+
+    def __iter__(self):
+        return iter((self.x, self.y, self.z))
+
+    def __len__(self):
+        return 3
+
+    def __getitem__(self, i):
+        return (self.x, self.y, self.z)[i]
+
+    def __repr__(self):
+        return f"Vec({self.x!r}, {self.y!r}, {self.z!r})"
+
+    def _zip(self, o, f):
+        o = Vec.of(o)
+        return Vec(f(self.x, o.x), f(self.y, o.y), f(self.z, o.z))
+
+    def __add__(self, o):
+        return self._zip(o, lambda a, b: a + b)
+
+    __radd__ = __add__
+
+    def __sub__(self, o):
+        return self._zip(o, lambda a, b: a - b)
+
+    def __rsub__(self, o):
+        return Vec.of(o) - self
+
+    def __mul__(self, s):
+        if isinstance(s, Vec):
+            return self._zip(s, lambda a, b: a * b)
+        return Vec(self.x * s, self.y * s, self.z * s)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, s):
+        if isinstance(s, Vec):
+            return self._zip(s, lambda a, b: a / b)
+        return Vec(self.x / s, self.y / s, self.z / s)
+
+    def __neg__(self):
+        return Vec(-self.x, -self.y, -self.z)
+
+    def __pos__(self):
+        return self
+
+    def dot(self, o):
+        return dot(self, o)
+
+    def cross(self, o):
+        return cross(self, o)
+
+    def length(self):
+        return length(self)
+
+    def normalize(self):
+        return normalize(self)
+
+    def rotate(self, axis, angle):
+        return rotate(self, axis, angle)
+
+    def to_array(self) -> np.ndarray:
+        """Components stacked on the last axis: (..., 3) float64."""
+        x, y, z = np.broadcast_arrays(*(np.asarray(c, dtype=np.float64) for c in self))
+        return np.stack([x, y, z], axis=-1)
+
+
+def dot(a, b):
+    a, b = Vec.of(a), Vec.of(b)
+    return a.x * b.x + a.y * b.y + a.z * b.z
+
+
+def cross(a, b):
+    a, b = Vec.of(a), Vec.of(b)
+    return Vec(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
+
+
+def length(a):
+    return fn.sqrt(dot(a, a))
+
+
+def normalize(a):
+    a = Vec.of(a)
+    return a / length(a)
+
+
+def rotate(v, axis, angle):
+    """Rotate v about `axis` (through the origin) by `angle` radians (Rodrigues)."""
+    v = Vec.of(v)
+    k = Vec.of(axis)
+    n = np.sqrt(float(k.x) ** 2 + float(k.y) ** 2 + float(k.z) ** 2) if _numeric(k) else None
+    if n is not None:
+        if n == 0.0:
+            raise ValueError("rotate: the axis has zero length")
+        k = k / n
+    else:
+        k = normalize(k)
+    c, s = fn.cos(angle), fn.sin(angle)
+    return v * c + cross(k, v) * s + k * (dot(k, v) * (1.0 - c))
+
+
+def _numeric(v: Vec) -> bool:
+    return all(isinstance(c, int | float | np.floating | np.integer) for c in v)
+
+
+AX = Vec(1.0, 0.0, 0.0)
+AY = Vec(0.0, 1.0, 0.0)
+AZ = Vec(0.0, 0.0, 1.0)

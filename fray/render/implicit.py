@@ -1,0 +1,103 @@
+"""Implicit objects at render time: a traced field, its tapes, its box, its tracer.
+
+The scene hands over any field (a `Field` or a plain function of x, y, z) with
+an optional box; here it becomes a value tape (for marching), a gradient tape
+(exact normals) and a world-space box, with tolerances scaled to that box.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..expr import compile_tape, gradient
+from ..expr.kernels import eval_points
+from .implicit_kernels import FLAG_NAN, STATUS_LIMIT, clip_to_box, march
+
+__all__ = ["ImplicitSurface", "TraceStats"]
+
+
+@dataclass
+class TraceStats:
+    """Counters a render reports: rays marched, rays that hit the step limit, NaN rays."""
+
+    rays: int = 0
+    step_limit: int = 0
+    nan_rays: int = 0
+    per_object: dict = field(default_factory=dict)
+
+    def add(self, name, rays, limit, nan):
+        self.rays += rays
+        self.step_limit += limit
+        self.nan_rays += nan
+        o = self.per_object.setdefault(name, [0, 0, 0])
+        o[0] += rays
+        o[1] += limit
+        o[2] += nan
+
+
+class ImplicitSurface:
+    """A field ready to trace: F < 0 inside, box `lo..hi` containing {F <= 0}."""
+
+    MAX_STEPS = 4096
+    REFINE = 24
+
+    def __init__(self, expr, lo, hi, name="implicit"):
+        self.name = name
+        self.lo = np.asarray(lo, dtype=np.float64)
+        self.hi = np.asarray(hi, dtype=np.float64)
+        if not (np.all(np.isfinite(self.lo)) and np.all(np.isfinite(self.hi))
+                and np.all(self.hi > self.lo)):
+            raise ValueError(f"{name}: invalid bounding box {self.lo}..{self.hi}")
+        self.value_tape = compile_tape([expr])
+        self.grad_tape = compile_tape(gradient(expr))
+        diag = float(np.linalg.norm(self.hi - self.lo))
+        # segments shorter than this are tested for a sign change; features thinner
+        # than it may be missed, so it is small against the object
+        self.eps = 2e-5 * diag
+        self.offset = 4e-5 * diag  # secondary rays start this far off the surface
+
+    def intersect(self, origins, dirs, tmax, stats: TraceStats | None = None):
+        """Distance to the first surface point along unit `dirs` before `tmax` (inf: none)."""
+        n = len(origins)
+        t_hit = np.full(n, np.inf)
+        if n == 0:
+            return t_hit
+        t0 = np.empty(n)
+        t1 = np.empty(n)
+        tmin = np.zeros(n)
+        tmax = np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,)).copy()
+        clip_to_box(origins, dirs, self.lo, self.hi, tmin, tmax, t0, t1)
+        sel = np.nonzero(t1 > t0)[0]
+        if len(sel) == 0:
+            return t_hit
+        o = np.ascontiguousarray(origins[sel])
+        d = np.ascontiguousarray(dirs[sel])
+        th = np.empty(len(sel))
+        status = np.empty(len(sel), dtype=np.int8)
+        flags = np.empty(len(sel), dtype=np.int8)
+        tape = self.value_tape
+        march(tape.code, tape.consts, tape.nregs, int(tape.outs[0]), o, d,
+              np.ascontiguousarray(t0[sel]), np.ascontiguousarray(t1[sel]),
+              self.eps, self.REFINE, self.MAX_STEPS, th, status, flags)
+        t_hit[sel] = th
+        if stats is not None:
+            stats.add(self.name, len(sel), int(np.count_nonzero(status == STATUS_LIMIT)),
+                      int(np.count_nonzero(flags & FLAG_NAN)))
+        return t_hit
+
+    def value(self, points):
+        """F at (n, 3) points."""
+        return eval_points(self.value_tape, np.ascontiguousarray(points.T))[0]
+
+    def normals(self, points, fallback):
+        """Unit gradients at (n, 3) points; `fallback` (n, 3) where the gradient vanishes."""
+        if len(points) == 0:
+            return np.zeros((0, 3))
+        g = eval_points(self.grad_tape, np.ascontiguousarray(points.T)).T
+        norm = np.linalg.norm(g, axis=1)
+        bad = ~(norm > 0) | ~np.isfinite(norm)
+        g[~bad] /= norm[~bad, None]
+        g[bad] = fallback[bad]
+        return g

@@ -1,0 +1,202 @@
+"""numba kernel: robust ray marching of any traced field by interval root isolation.
+
+No `max_gradient` is needed.  Each ray walks its segment front to back; a piece
+[t, t + h] is skipped when the interval enclosure of F over its bounding box
+excludes 0 (proof that no surface lies there), and halved otherwise.  A piece
+shorter than `eps` whose end values change sign holds a root, which bisection
+then pins down.  Skipped pieces double in length, so empty space costs a few
+steps, and no step can jump over a surface the way a mis-tuned sphere tracer
+can.  Rays run in chunks so the tape interpreters share each instruction's
+decoding across many rays; finished rays are compacted out after every step.
+"""
+
+import math
+
+import numba
+import numpy as np
+
+from ..expr.kernels import CHUNK, run_intervals, run_points
+
+__all__ = ["march", "STATUS_HIT", "STATUS_MISS", "STATUS_LIMIT", "FLAG_NAN"]
+
+STATUS_ACTIVE = 0
+STATUS_HIT = 1
+STATUS_MISS = 2
+STATUS_LIMIT = 3
+FLAG_NAN = 1
+
+
+@numba.njit(cache=True, inline="always")
+def _inside(f):
+    return f <= 0.0  # NaN is outside
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def march(code, consts, nregs, out, origins, dirs, t0, t1, eps, refine, max_steps,
+          t_hit, status, flags):
+    """Find the first root of the field along each ray inside [t0, t1].
+
+    origins, dirs: (n, 3); t0, t1: (n,); eps: segment length that is tested for a
+    sign change; refine: bisection steps after a bracket is found.  Writes
+    t_hit (inf on a miss), status (HIT/MISS/LIMIT) and flags (FLAG_NAN where the
+    field was undefined somewhere on the ray).
+    """
+    n = origins.shape[0]
+    nchunks = (n + CHUNK - 1) // CHUNK
+    for ci in numba.prange(nchunks):
+        s = ci * CHUNK
+        m = min(CHUNK, n - s)
+        lo = np.zeros((nregs, CHUNK))
+        hi = np.zeros((nregs, CHUNK))
+        inlo = np.empty((3, CHUNK))
+        inhi = np.empty((3, CHUNK))
+        regs = np.zeros((nregs, CHUNK))
+        pts = np.empty((3, CHUNK))
+        t = np.empty(CHUNK)
+        h = np.empty(CHUNK)
+        tb = np.empty(CHUNK)
+        ba = np.empty(CHUNK)
+        bb = np.empty(CHUNK)
+        act = np.empty(CHUNK, dtype=np.int64)
+        cand = np.empty(CHUNK, dtype=np.int64)
+        fa = np.empty(CHUNK)
+        nact = 0
+        for r in range(m):
+            g = s + r
+            t_hit[g] = np.inf
+            flags[g] = 0
+            if t1[g] > t0[g]:
+                status[g] = STATUS_ACTIVE
+                t[r] = t0[g]
+                h[r] = (t1[g] - t0[g]) * 0.0625
+                act[nact] = r
+                nact += 1
+            else:
+                status[g] = STATUS_MISS
+        steps = 0
+        while nact > 0:
+            steps += 1
+            if steps > max_steps:
+                for j in range(nact):
+                    status[s + act[j]] = STATUS_LIMIT
+                break
+            # -- enclose F over each active ray's next piece
+            for j in range(nact):
+                r = act[j]
+                g = s + r
+                ta = t[r]
+                tbr = min(ta + h[r], t1[g])
+                tb[r] = tbr
+                for a in range(3):
+                    pa = origins[g, a] + ta * dirs[g, a]
+                    pb = origins[g, a] + tbr * dirs[g, a]
+                    inlo[a, j] = min(pa, pb)
+                    inhi[a, j] = max(pa, pb)
+            run_intervals(code, consts, lo, hi, inlo, inhi, nact)
+            ncand = 0
+            for j in range(nact):
+                r = act[j]
+                g = s + r
+                fl = lo[out, j]
+                fh = hi[out, j]
+                if fl != fl:
+                    flags[g] |= FLAG_NAN
+                if fl != fl or fl > 0.0 or fh < 0.0:
+                    # proven free of surface: step over it and grow
+                    t[r] = tb[r]
+                    h[r] *= 2.0
+                    if t[r] >= t1[g]:
+                        status[g] = STATUS_MISS
+                elif tb[r] - t[r] <= eps:
+                    cand[ncand] = r
+                    ncand += 1
+                else:
+                    h[r] = (tb[r] - t[r]) * 0.5
+            # -- small pieces that may hold a surface: look for a sign change
+            if ncand > 0:
+                for j in range(ncand):
+                    r = cand[j]
+                    g = s + r
+                    for a in range(3):
+                        pts[a, j] = origins[g, a] + t[r] * dirs[g, a]
+                run_points(code, consts, regs, pts, ncand)
+                for j in range(ncand):
+                    fa[j] = regs[out, j]
+                for j in range(ncand):
+                    r = cand[j]
+                    g = s + r
+                    for a in range(3):
+                        pts[a, j] = origins[g, a] + tb[r] * dirs[g, a]
+                run_points(code, consts, regs, pts, ncand)
+                nbr = 0
+                for j in range(ncand):
+                    r = cand[j]
+                    g = s + r
+                    fb = regs[out, j]
+                    if fa[j] != fa[j] or fb != fb:
+                        flags[g] |= FLAG_NAN
+                    if _inside(fa[j]) != _inside(fb) and fa[j] == fa[j] and fb == fb:
+                        ba[r] = t[r]
+                        bb[r] = tb[r]
+                        fa[j] = 1.0 if _inside(fa[j]) else -1.0  # side of the start
+                        cand[nbr] = r
+                        fa[nbr] = fa[j]
+                        nbr += 1
+                    else:
+                        t[r] = tb[r]  # touches, but does not cross: go on
+                        if t[r] >= t1[g]:
+                            status[g] = STATUS_MISS
+                # bisection on the bracketed rays, all lanes in step
+                for _ in range(refine):
+                    for j in range(nbr):
+                        r = cand[j]
+                        g = s + r
+                        tm = 0.5 * (ba[r] + bb[r])
+                        for a in range(3):
+                            pts[a, j] = origins[g, a] + tm * dirs[g, a]
+                    run_points(code, consts, regs, pts, nbr)
+                    for j in range(nbr):
+                        r = cand[j]
+                        tm = 0.5 * (ba[r] + bb[r])
+                        start_inside = fa[j] > 0.0
+                        if _inside(regs[out, j]) == start_inside:
+                            ba[r] = tm
+                        else:
+                            bb[r] = tm
+                for j in range(nbr):
+                    r = cand[j]
+                    g = s + r
+                    t_hit[g] = ba[r]  # the last point still on the ray's starting side
+                    status[g] = STATUS_HIT
+            # -- compact
+            k = 0
+            for j in range(nact):
+                r = act[j]
+                if status[s + r] == STATUS_ACTIVE:
+                    act[k] = r
+                    k += 1
+            nact = k
+
+
+@numba.njit(cache=True, parallel=True)
+def clip_to_box(origins, dirs, lo, hi, tmin, tmax, t0, t1):
+    """Slab test: the part [t0, t1] of each ray inside the box, within [tmin, tmax]."""
+    n = origins.shape[0]
+    for i in numba.prange(n):
+        a = tmin[i]
+        b = tmax[i]
+        for k in range(3):
+            d = dirs[i, k]
+            o = origins[i, k]
+            if d != 0.0:
+                inv = 1.0 / d
+                ta = (lo[k] - o) * inv
+                tb = (hi[k] - o) * inv
+                if ta > tb:
+                    ta, tb = tb, ta
+                a = max(a, ta)
+                b = min(b, tb)
+            elif o < lo[k] or o > hi[k]:
+                b = -math.inf
+        t0[i] = a
+        t1[i] = b
