@@ -1,0 +1,145 @@
+"""OpenEXR reading and writing: fray's lossless, linear, multi-channel output format."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Collection, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import OpenEXR
+
+from fray.io.atomic import atomic_write
+
+__all__ = ["ExrError", "STRUCTURAL_ATTRIBUTES", "open_exr", "read_exr", "write_exr"]
+
+# Header attributes that describe the file's layout rather than the image's content. They are
+# set by OpenEXR itself, so metadata may not use these names and read_exr does not return them.
+STRUCTURAL_ATTRIBUTES = frozenset(
+    {
+        "channels",
+        "chunkCount",
+        "compression",
+        "dataWindow",
+        "displayWindow",
+        "lineOrder",
+        "name",
+        "pixelAspectRatio",
+        "screenWindowCenter",
+        "screenWindowWidth",
+        "tiles",
+        "type",
+        "version",
+        "view",
+    }
+)
+
+
+class ExrError(ValueError):
+    """An EXR file cannot be read (not an EXR, truncated) or the data cannot be stored as one."""
+
+
+def _attribute_text(value: Any) -> str:
+    """Metadata as text: EXR float attributes are 32-bit, text keeps every value exact."""
+    if isinstance(value, np.generic):
+        value = value.item()  # the exact value as a Python scalar; repr would add "np.float32(...)"
+    return value if isinstance(value, str) else str(value)
+
+
+def write_exr(
+    path: str | os.PathLike[str],
+    channels: Mapping[str, np.ndarray],
+    metadata: Mapping[str, Any] | None = None,
+    half: bool = False,
+    full_float: Collection[str] = ("object.id",),
+) -> Path:
+    """Write a scanline, ZIP-compressed EXR atomically and return its path.
+
+    Every channel is a 2-D array of the same shape, stored as 32-bit float, or as 16-bit
+    half with ``half=True`` except the channels named in ``full_float`` (object ids must
+    survive exactly: half holds integers exactly only up to 2048). Values that overflow
+    half become inf. Metadata values are stored as string attributes under their keys.
+    """
+    if not channels:
+        raise ExrError(f"cannot write {path}: no channels given")
+    shape = None
+    pixels: dict[str, np.ndarray] = {}
+    for name, data in channels.items():
+        if not isinstance(name, str) or not name:
+            raise ExrError(f"cannot write {path}: channel names must be non-empty strings")
+        array = np.asarray(data)
+        if array.ndim != 2:
+            raise ExrError(
+                f"cannot write {path}: channel {name!r} has shape {array.shape}, expected (H, W)"
+            )
+        if shape is None:
+            shape = array.shape
+        elif array.shape != shape:
+            raise ExrError(
+                f"cannot write {path}: channel {name!r} has shape {array.shape}, the others {shape}"
+            )
+        if not (
+            np.issubdtype(array.dtype, np.floating)
+            or np.issubdtype(array.dtype, np.integer)
+            or array.dtype == np.bool_
+        ):
+            raise ExrError(f"cannot write {path}: channel {name!r} has dtype {array.dtype}")
+        dtype = np.float16 if half and name not in full_float else np.float32
+        with np.errstate(over="ignore"):  # overflow to inf is the documented half behaviour
+            pixels[name] = np.ascontiguousarray(array, dtype=dtype)
+    if 0 in shape:
+        raise ExrError(f"cannot write {path}: image of shape {shape} is empty")
+
+    header: dict[str, Any] = {
+        "compression": OpenEXR.ZIP_COMPRESSION,
+        "type": OpenEXR.scanlineimage,
+    }
+    for key, value in (metadata or {}).items():
+        if not isinstance(key, str) or not key:
+            raise ExrError(f"cannot write {path}: metadata keys must be non-empty strings")
+        if key in STRUCTURAL_ATTRIBUTES:
+            raise ExrError(f"cannot write {path}: metadata key {key!r} is a reserved EXR attribute")
+        header[key] = _attribute_text(value)
+
+    with atomic_write(path) as temp, OpenEXR.File(header, pixels) as exr:
+        try:
+            exr.write(os.fspath(temp))
+        except RuntimeError as exc:
+            raise ExrError(f"cannot write {path}: {exc}") from exc
+    return Path(path)
+
+
+def open_exr(path: str | os.PathLike[str], header_only: bool = False) -> OpenEXR.File:
+    """Open an EXR for reading (channels separate), with errors that say what is wrong.
+
+    OpenEXR itself raises a bare RuntimeError ("Unable to open ... for read") for a
+    missing, unreadable or damaged file alike, so the common cases are told apart first.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no such EXR file: {path}")
+    if not path.is_file():
+        raise ExrError(f"cannot read {path}: not a file")
+    if not os.access(path, os.R_OK):
+        raise ExrError(f"cannot read {path}: permission denied")
+    if not OpenEXR.isOpenExrFile(os.fspath(path)):
+        raise ExrError(f"cannot read {path}: not an OpenEXR file")
+    try:
+        return OpenEXR.File(os.fspath(path), separate_channels=True, header_only=header_only)
+    except RuntimeError as exc:
+        raise ExrError(f"cannot read {path}: damaged or truncated EXR file ({exc})") from exc
+
+
+def read_exr(path: str | os.PathLike[str]) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Read every channel (H, W) of the first part and the non-structural header attributes.
+
+    Channels keep their stored type (float32, float16 or uint32). Metadata written by
+    :func:`write_exr` comes back as strings; attributes of other writers keep OpenEXR's types.
+    """
+    path = Path(path)
+    with open_exr(path) as exr:
+        channels = {name: channel.pixels for name, channel in exr.channels().items()}
+        header = dict(exr.header())
+    metadata = {k: v for k, v in header.items() if k not in STRUCTURAL_ATTRIBUTES}
+    return channels, metadata

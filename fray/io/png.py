@@ -1,0 +1,66 @@
+"""8-bit sRGB PNG output: a quick-look preview of a linear render, not an archival format."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from PIL import Image as PILImage
+from PIL import PngImagePlugin
+
+from fray.io.atomic import atomic_write
+
+__all__ = ["srgb_encode", "to_srgb8", "write_png"]
+
+
+def srgb_encode(linear: np.ndarray) -> np.ndarray:
+    """Apply the exact piecewise sRGB OETF (IEC 61966-2-1) to linear values, clamped to [0, 1].
+
+    Displays expect sRGB-encoded values; a plain gamma 2.2 would crush the darks. NaN maps
+    to 0 and +inf to 1 so that a stray bad sample cannot poison the conversion. The result
+    is float32 for float32 (or narrower) input, float64 otherwise.
+    """
+    x = np.asarray(linear)
+    dtype = np.result_type(x.dtype, np.float32)
+    x = np.nan_to_num(x.astype(dtype, copy=False), nan=0.0, posinf=1.0, neginf=0.0)
+    x = np.clip(x, 0.0, 1.0)
+    one = dtype.type(1.0)
+    low = x * dtype.type(12.92)
+    # 1.055 * x**(1/2.4) - 0.055, arranged so that 1 maps to exactly 1
+    high = dtype.type(1.055) * (np.power(x, dtype.type(1.0 / 2.4)) - one) + one
+    return np.where(x <= dtype.type(0.0031308), low, high).astype(dtype, copy=False)
+
+
+def to_srgb8(rgb: np.ndarray, exposure: float = 0.0) -> np.ndarray:
+    """Linear RGB to 8-bit sRGB: scale by 2**exposure, clamp, encode, round half up."""
+    linear = np.asarray(rgb, dtype=np.float64) * (2.0 ** float(exposure))
+    encoded = srgb_encode(linear)  # float64 here, so the rounding below is not off by one
+    return np.floor(encoded * 255.0 + 0.5).astype(np.uint8)
+
+
+def write_png(
+    path: str | os.PathLike[str],
+    rgb: np.ndarray,
+    exposure: float = 0.0,
+    metadata: Mapping[str, Any] | None = None,
+) -> Path:
+    """Write linear RGB (H, W, 3) as an 8-bit sRGB PNG atomically and return its path.
+
+    ``exposure`` is in stops (+1 doubles the linear values). ``metadata`` goes into PNG
+    text chunks, so a preview still says how it was made.
+    """
+    array = np.asarray(rgb)
+    if array.ndim != 3 or array.shape[2] != 3 or 0 in array.shape:
+        raise ValueError(f"cannot write {path}: expected RGB of shape (H, W, 3), got {array.shape}")
+    if not np.isfinite(exposure):
+        raise ValueError(f"cannot write {path}: exposure must be finite, got {exposure}")
+    info = PngImagePlugin.PngInfo()
+    for key, value in (metadata or {}).items():
+        info.add_text(str(key), str(value.item() if isinstance(value, np.generic) else value))
+    image = PILImage.fromarray(to_srgb8(array, exposure))
+    with atomic_write(path) as temp:
+        image.save(temp, format="PNG", pnginfo=info)
+    return Path(path)

@@ -1,0 +1,373 @@
+"""Ray queries against triangle meshes through Embree (embreex).
+
+This is the only module of fray that imports embreex. Embree works in float32 with
+tnear fixed at 0, so `MeshAccelerator`:
+
+- builds the BVH in a local frame (vertices minus the scene's bounds centre), so a
+  scene far from the origin keeps float32 precision where its triangles are;
+- recomputes every hit in float64 against the float64 vertices (`surface`), so
+  positions are exact to float64 rounding, not to Embree's float32 t;
+- offers `epsilon`, a scene-scaled offset for secondary-ray origins, because a ray
+  starting on a surface would hit it again at t = 0.
+
+``EmbreeScene.run`` traces on one thread and releases the GIL, so rays are split into
+contiguous chunks over a thread pool. Each ray is independent, so results do not
+depend on the number of threads.
+"""
+
+from __future__ import annotations
+
+import os
+import weakref
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from embreex import rtcore_scene
+from embreex.mesh_construction import TriangleMesh
+from numba import njit, prange
+
+from fray.geometry.mesh import Mesh
+
+__all__ = ["MeshAccelerator", "MeshHits"]
+
+# Below this many rays per thread, the pool costs more than it saves.
+_MIN_CHUNK = 4096
+
+
+@dataclass(frozen=True, slots=True)
+class MeshHits:
+    """Closest hits of a batch of rays.
+
+    ``t`` is in units of the given direction's length (the hit is at o + t * d), inf
+    for a miss; ``geom`` is the index of the mesh in the accelerator's list (-1 for a
+    miss); ``prim`` the triangle within it; ``u, v`` Embree's barycentrics, with
+    P = (1 - u - v) * v0 + u * v1 + v * v2 (float32 precision).
+    """
+
+    t: np.ndarray
+    geom: np.ndarray
+    prim: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+
+    @property
+    def hit(self) -> np.ndarray:
+        """Boolean mask of the rays that hit something."""
+        return self.geom >= 0
+
+    def __len__(self) -> int:
+        return self.t.shape[0]
+
+
+@njit(cache=True, parallel=True)
+def _surface_kernel(geom, prim, u, v, origins, directions, vertices, normals, uvs, faces,
+                    face_offset, pos, ns, ng, tex):  # pragma: no cover - compiled
+    n = geom.shape[0]
+    for i in prange(n):
+        g = geom[i]
+        if g < 0:
+            for k in range(3):
+                pos[i, k] = np.nan
+                ns[i, k] = 0.0
+                ng[i, k] = 0.0
+            tex[i, 0] = 0.0
+            tex[i, 1] = 0.0
+            continue
+        f = face_offset[g] + prim[i]
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        e1x = vertices[i1, 0] - vertices[i0, 0]
+        e1y = vertices[i1, 1] - vertices[i0, 1]
+        e1z = vertices[i1, 2] - vertices[i0, 2]
+        e2x = vertices[i2, 0] - vertices[i0, 0]
+        e2y = vertices[i2, 1] - vertices[i0, 1]
+        e2z = vertices[i2, 2] - vertices[i0, 2]
+        dx, dy, dz = directions[i, 0], directions[i, 1], directions[i, 2]
+        # Moller-Trumbore in float64 against the triangle Embree picked.
+        px = dy * e2z - dz * e2y
+        py = dz * e2x - dx * e2z
+        pz = dx * e2y - dy * e2x
+        det = e1x * px + e1y * py + e1z * pz
+        bu = np.float64(u[i])
+        bv = np.float64(v[i])
+        if abs(det) > 1e-300:
+            inv = 1.0 / det
+            tx = origins[i, 0] - vertices[i0, 0]
+            ty = origins[i, 1] - vertices[i0, 1]
+            tz = origins[i, 2] - vertices[i0, 2]
+            ru = (tx * px + ty * py + tz * pz) * inv
+            qx = ty * e1z - tz * e1y
+            qy = tz * e1x - tx * e1z
+            qz = tx * e1y - ty * e1x
+            rv = (dx * qx + dy * qy + dz * qz) * inv
+            if np.isfinite(ru) and np.isfinite(rv):
+                bu, bv = ru, rv
+        # Keep the point on the triangle (float32 hits at edges may land just outside).
+        bu = max(bu, 0.0)
+        bv = max(bv, 0.0)
+        s = bu + bv
+        if s > 1.0:
+            bu /= s
+            bv /= s
+        bw = 1.0 - bu - bv
+        pos[i, 0] = vertices[i0, 0] + bu * e1x + bv * e2x
+        pos[i, 1] = vertices[i0, 1] + bu * e1y + bv * e2y
+        pos[i, 2] = vertices[i0, 2] + bu * e1z + bv * e2z
+        gx = e1y * e2z - e1z * e2y
+        gy = e1z * e2x - e1x * e2z
+        gz = e1x * e2y - e1y * e2x
+        gl = np.sqrt(gx * gx + gy * gy + gz * gz)
+        if gl > 0.0:
+            gx, gy, gz = gx / gl, gy / gl, gz / gl
+        sx = bw * normals[i0, 0] + bu * normals[i1, 0] + bv * normals[i2, 0]
+        sy = bw * normals[i0, 1] + bu * normals[i1, 1] + bv * normals[i2, 1]
+        sz = bw * normals[i0, 2] + bu * normals[i1, 2] + bv * normals[i2, 2]
+        sl = np.sqrt(sx * sx + sy * sy + sz * sz)
+        if sl > 1e-12:
+            sx, sy, sz = sx / sl, sy / sl, sz / sl
+        else:  # opposing vertex normals cancel: fall back to the face
+            sx, sy, sz = gx, gy, gz
+        ng[i, 0], ng[i, 1], ng[i, 2] = gx, gy, gz
+        ns[i, 0], ns[i, 1], ns[i, 2] = sx, sy, sz
+        tex[i, 0] = bw * uvs[i0, 0] + bu * uvs[i1, 0] + bv * uvs[i2, 0]
+        tex[i, 1] = bw * uvs[i0, 1] + bu * uvs[i1, 1] + bv * uvs[i2, 1]
+
+
+def _rays(origins, directions) -> tuple[np.ndarray, np.ndarray]:
+    o = np.asarray(origins, dtype=np.float64)
+    d = np.asarray(directions, dtype=np.float64)
+    if o.ndim == 1:
+        o = o[None, :]
+    if d.ndim == 1:
+        d = d[None, :]
+    if o.ndim != 2 or o.shape[1] != 3 or d.ndim != 2 or d.shape[1] != 3:
+        raise ValueError(f"origins and directions must be (n, 3), got {o.shape}, {d.shape}")
+    if o.shape[0] != d.shape[0]:
+        if o.shape[0] == 1:
+            o = np.broadcast_to(o, d.shape)
+        elif d.shape[0] == 1:
+            d = np.broadcast_to(d, o.shape)
+        else:
+            raise ValueError(f"{o.shape[0]} origins but {d.shape[0]} directions")
+    return o, d
+
+
+class MeshAccelerator:
+    """One Embree scene over a list of meshes; ``geom`` i in results is ``meshes[i]``.
+
+    ``threads`` is how many Python threads share each batch of rays (default: all
+    CPUs). The BVH is built and committed in the constructor, so queries from several
+    threads are safe. With no meshes, every ray misses and Embree is never called.
+    """
+
+    def __init__(self, meshes: list[Mesh], threads: int | None = None) -> None:
+        meshes = tuple(meshes)
+        for i, m in enumerate(meshes):
+            if not isinstance(m, Mesh):
+                raise TypeError(f"meshes[{i}] is a {type(m).__name__}, not a Mesh")
+        self._meshes = meshes
+        self._threads = max(1, int(threads if threads is not None else (os.cpu_count() or 1)))
+        if meshes:
+            lo = np.min([m.bounds()[0] for m in meshes], axis=0)
+            hi = np.max([m.bounds()[1] for m in meshes], axis=0)
+        else:
+            lo = hi = np.zeros(3)
+        self._lo, self._hi = lo, hi
+        self._center = 0.5 * (lo + hi)
+        # float32 in the local frame resolves ~6e-8 of the scene's extent; a secondary ray
+        # started this far off the surface cannot re-hit it at t ~ 0 (tnear is fixed at 0).
+        self._epsilon = max(1e-6, 1e-5 * float(np.linalg.norm(hi - lo)))
+
+        n_v = np.array([m.n_vertices for m in meshes], dtype=np.int64)
+        n_f = np.array([m.n_faces for m in meshes], dtype=np.int64)
+        v_off = np.concatenate([[0], np.cumsum(n_v)[:-1]]).astype(np.int64)
+        self._face_offset = np.concatenate([[0], np.cumsum(n_f)[:-1]]).astype(np.int64)
+        if meshes:
+            self._vertices = np.concatenate([m.vertices for m in meshes])
+            self._normals = np.concatenate([m.shading_normals() for m in meshes])
+            self._uv = np.concatenate(
+                [m.uv if m.uv is not None else np.zeros((m.n_vertices, 2)) for m in meshes]
+            )
+            self._faces = np.concatenate(
+                [m.faces.astype(np.int64) + o for m, o in zip(meshes, v_off, strict=True)]
+            )
+        else:
+            self._vertices = np.zeros((0, 3))
+            self._normals = np.zeros((0, 3))
+            self._uv = np.zeros((0, 2))
+            self._faces = np.zeros((0, 3), dtype=np.int64)
+
+        self._scene = None
+        if meshes:
+            scene = rtcore_scene.EmbreeScene()
+            local = (self._vertices - self._center).astype(np.float32)
+            self._geometries = [
+                TriangleMesh(scene, np.ascontiguousarray(local[o : o + m.n_vertices]), m.faces)
+                for m, o in zip(meshes, v_off, strict=True)
+            ]
+            # Commit now (Embree commits at the first run), not racily in worker threads.
+            scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
+            self._scene = scene
+        self._pool = None
+        if self._threads > 1:
+            self._pool = ThreadPoolExecutor(self._threads, thread_name_prefix="fray-embree")
+            weakref.finalize(self, self._pool.shutdown, wait=False)
+
+    # -- properties ------------------------------------------------------------------
+
+    @property
+    def meshes(self) -> tuple[Mesh, ...]:
+        return self._meshes
+
+    @property
+    def threads(self) -> int:
+        return self._threads
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) of all meshes; zeros when there are none."""
+        return self._lo.copy(), self._hi.copy()
+
+    @property
+    def center(self) -> np.ndarray:
+        """Origin of the local float32 frame Embree works in."""
+        return self._center.copy()
+
+    @property
+    def epsilon(self) -> float:
+        """Offset for secondary-ray origins: 1e-5 of the bounds diagonal, at least 1e-6.
+
+        Embree's tnear is fixed at 0, so a ray leaving a surface must start off it.
+        """
+        return self._epsilon
+
+    @property
+    def n_triangles(self) -> int:
+        return int(self._faces.shape[0])
+
+    def offset(self, positions, normals, directions) -> np.ndarray:
+        """Secondary-ray origins: ``positions`` moved `epsilon` along ``normals``, to the
+        side ``directions`` leave on (so reflected and refracted rays both clear)."""
+        p, n = np.asarray(positions, np.float64), np.asarray(normals, np.float64)
+        side = np.sign(np.einsum("ij,ij->i", n, np.asarray(directions, np.float64)))
+        side[side == 0] = 1.0
+        return p + (self._epsilon * side)[:, None] * n
+
+    # -- queries ---------------------------------------------------------------------
+
+    def _prepare(self, origins, directions, tmax):
+        """Validate a batch; return n and a function giving a chunk's float32 rays.
+
+        The float32 conversion runs per chunk, so it is shared out over the threads.
+        """
+        o, d = _rays(origins, directions)
+        n = o.shape[0]
+        tm = np.asarray(tmax, dtype=np.float64)
+        if np.isnan(tm).any() or (tm < 0).any():
+            raise ValueError("tmax must be >= 0 (and not NaN)")
+        tm = np.broadcast_to(tm, (n,))
+        center = self._center
+
+        def chunk(a: int, b: int):
+            o32 = np.ascontiguousarray(o[a:b] - center, dtype=np.float32)
+            d32 = np.ascontiguousarray(d[a:b], dtype=np.float32)
+            with np.errstate(over="ignore"):
+                t32 = tm[a:b].astype(np.float32)  # a fresh array: Embree overwrites it
+            # Round down, so Embree never reports a hit beyond the float64 tmax.
+            up = t32 > tm[a:b]
+            if up.any():
+                t32[up] = np.nextafter(t32[up], np.float32(0))
+            return o32, d32, t32
+
+        return n, chunk
+
+    def _chunks(self, n: int) -> list[tuple[int, int]]:
+        k = max(1, min(self._threads, n // _MIN_CHUNK))
+        edges = np.linspace(0, n, k + 1).astype(np.int64)
+        return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+
+    def _map(self, work, n: int) -> None:
+        chunks = self._chunks(n)
+        if len(chunks) == 1 or self._pool is None:
+            for a, b in chunks:
+                work(a, b)
+        else:
+            for f in [self._pool.submit(work, a, b) for a, b in chunks]:
+                f.result()
+
+    def intersect(self, origins, directions, tmax=np.inf) -> MeshHits:
+        """Closest hits with t in (0, tmax]; directions need not be unit length.
+
+        ``t`` is measured in units of each direction's length. Rays with NaN or zero
+        directions miss.
+        """
+        n, chunk = self._prepare(origins, directions, tmax)
+        t = np.full(n, np.inf)
+        geom = np.full(n, -1, dtype=np.int32)
+        prim = np.full(n, -1, dtype=np.int32)
+        u = np.zeros(n)
+        v = np.zeros(n)
+        if n and self._scene is not None:
+            scene = self._scene
+
+            def work(a: int, b: int) -> None:
+                o32, d32, t32 = chunk(a, b)
+                r = scene.run(o32, d32, dists=t32, output=1)
+                g = r["geomID"]
+                hit = g >= 0
+                geom[a:b] = g
+                prim[a:b] = np.where(hit, r["primID"], -1)
+                t[a:b] = np.where(hit, r["tfar"], np.inf)
+                u[a:b] = np.where(hit, r["u"], 0.0)
+                v[a:b] = np.where(hit, r["v"], 0.0)
+
+            self._map(work, n)
+        return MeshHits(t, geom, prim, u, v)
+
+    def occluded(self, origins, directions, tmax=np.inf) -> np.ndarray:
+        """True where something lies on the ray within (0, tmax] (any hit, not the closest)."""
+        n, chunk = self._prepare(origins, directions, tmax)
+        out = np.zeros(n, dtype=bool)
+        if n and self._scene is not None:
+            scene = self._scene
+
+            def work(a: int, b: int) -> None:
+                o32, d32, t32 = chunk(a, b)
+                out[a:b] = scene.run(o32, d32, dists=t32, query="OCCLUDED") == 0
+
+            self._map(work, n)
+        return out
+
+    def surface(self, hits: MeshHits, origins, directions):
+        """Surface data at ``hits`` of these rays, recomputed in float64.
+
+        Returns (position (n, 3), shading normal (n, 3), geometric normal (n, 3),
+        uv (n, 2)). Each hit is re-intersected in float64 with the triangle Embree
+        found, so positions lie on the float64 triangle and on the ray. The shading
+        normal interpolates the mesh's per-vertex normals; the geometric normal is the
+        face's, outward by winding (not flipped toward the ray). uv is zero for meshes
+        without uv. Misses get NaN positions and zero normals and uv.
+        """
+        o, d = _rays(origins, directions)
+        n = len(hits)
+        if o.shape[0] != n:
+            raise ValueError(f"{n} hits but {o.shape[0]} rays")
+        pos = np.empty((n, 3))
+        ns = np.empty((n, 3))
+        ng = np.empty((n, 3))
+        tex = np.empty((n, 2))
+        if n == 0:
+            return pos, ns, ng, tex
+        geom = np.ascontiguousarray(hits.geom, dtype=np.int32)
+        if self._scene is None or geom.max() >= len(self._meshes):
+            if (geom >= 0).any():
+                raise ValueError("hits refer to meshes this accelerator does not have")
+        _surface_kernel(
+            geom, np.ascontiguousarray(hits.prim, dtype=np.int32),
+            np.ascontiguousarray(hits.u, dtype=np.float64),
+            np.ascontiguousarray(hits.v, dtype=np.float64),
+            np.ascontiguousarray(o), np.ascontiguousarray(d),
+            self._vertices, self._normals, self._uv, self._faces, self._face_offset,
+            pos, ns, ng, tex,
+        )
+        return pos, ns, ng, tex

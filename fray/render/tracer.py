@@ -1,0 +1,105 @@
+"""Closest-hit and shadow queries over everything in a built scene.
+
+Embree answers for all meshes first; each implicit surface is then marched only
+up to the nearest hit found so far, so the nearer surface wins and implicit
+objects behind a mesh cost nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .build import BuiltScene
+from .implicit import TraceStats
+
+__all__ = ["Hits", "closest_hit", "shadow_transmittance"]
+
+
+@dataclass
+class Hits:
+    """Per-ray results; `obj` is -1 for a miss.  Arrays cover all rays given."""
+
+    t: np.ndarray
+    obj: np.ndarray
+    position: np.ndarray
+    normal: np.ndarray  # shading normal, as stored (outward), not flipped to the ray
+    geo_normal: np.ndarray
+    uv: np.ndarray
+    offset: np.ndarray  # how far secondary rays must start off this surface
+
+    @property
+    def hit(self):
+        return self.obj >= 0
+
+
+def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
+                stats: TraceStats | None = None) -> Hits:
+    n = len(origins)
+    acc = scene.accelerator
+    mh = acc.intersect(origins, dirs, tmax)
+    position, normal, geo, uv = acc.surface(mh, origins, dirs)
+    hit = mh.hit
+    obj = np.full(n, -1, dtype=np.int32)
+    t = np.full(n, np.inf)
+    offset = np.full(n, acc.epsilon)
+    if np.any(hit):
+        obj[hit] = scene.mesh_objects[mh.geom[hit]]
+        t[hit] = np.einsum("ij,ij->i", position[hit] - origins[hit], dirs[hit])
+    t_limit = np.minimum(t, tmax)
+    for k, surf in enumerate(scene.implicits):
+        tk = surf.intersect(origins, dirs, t_limit, stats)
+        better = tk < t_limit
+        if not np.any(better):
+            continue
+        t[better] = tk[better]
+        t_limit[better] = tk[better]
+        obj[better] = scene.implicit_objects[k]
+        p = origins[better] + tk[better, None] * dirs[better]
+        nrm = surf.normals(p, -dirs[better])
+        position[better] = p
+        normal[better] = nrm
+        geo[better] = nrm
+        uv[better] = 0.0
+        offset[better] = surf.offset
+    return Hits(t, obj, position, normal, geo, uv, offset)
+
+
+def shadow_transmittance(scene: BuiltScene, origins, dirs, tmax, stats=None, layers=4):
+    """Fraction of light (rgb) that reaches along each shadow ray: 0 behind opaque objects,
+    filtered by the colour of transparent ones (no caustics), up to `layers` of them."""
+    n = len(origins)
+    result = np.ones((n, 3))
+    todo = np.nonzero(tmax > 0)[0]
+    result[tmax <= 0] = 0.0
+    o = origins[todo]
+    d = dirs[todo]
+    left = np.asarray(tmax, dtype=np.float64)[todo]
+    mats = scene.materials
+    for _ in range(layers):
+        if len(todo) == 0:
+            break
+        h = closest_hit(scene, o, d, left, stats)
+        blocked = h.hit
+        if not np.any(blocked):
+            break
+        m = mats[h.obj[blocked]]
+        trans = m[:, 8]
+        filt = trans[:, None] * m[:, 0:3]
+        idx = todo[blocked]
+        result[idx] *= filt
+        go_on = trans > 0
+        # continue through transparent occluders only
+        cont = np.nonzero(blocked)[0][go_on]
+        step = h.t[cont] + h.offset[cont]
+        o = o[cont] + step[:, None] * d[cont]
+        left = left[cont] - step
+        d = d[cont]
+        todo = todo[cont]
+        keep = left > 0
+        o, d, left, todo = o[keep], d[keep], left[keep], todo[keep]
+    else:
+        if len(todo):
+            result[todo] = 0.0  # more transparent layers than we follow: call it dark
+    return result

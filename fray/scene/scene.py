@@ -1,0 +1,59 @@
+"""The scene: camera, lights, objects, background and global settings."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .camera import Camera
+from .lights import DirectionalLight, PointLight, RectLight, SphereLight
+from .objects import Group, Object
+
+__all__ = ["Scene", "Sky"]
+
+
+@dataclass(frozen=True)
+class Sky:
+    """Background radiance: `zenith` straight up blending to `horizon` (and below it)."""
+
+    horizon: tuple = (0.8, 0.85, 0.9)
+    zenith: tuple = (0.35, 0.5, 0.8)
+
+    @staticmethod
+    def constant(color) -> Sky:
+        return Sky(tuple(color), tuple(color))
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    camera: Camera
+    objects: tuple = ()
+    lights: tuple = ()
+    background: Sky = field(default_factory=Sky)
+    ambient: tuple = (0.1, 0.1, 0.1)
+    max_depth: int = 5
+
+    def __post_init__(self):
+        if not isinstance(self.camera, Camera):
+            raise TypeError(f"Scene camera must be a fray Camera (use fray.look_at), "
+                            f"got {type(self.camera).__name__}")
+        objs = tuple(self.objects) if not isinstance(self.objects, Object | Group) else (
+            self.objects,)
+        for o in objs:
+            if not isinstance(o, Object | Group):
+                raise TypeError(f"Scene objects must be fray objects or groups, "
+                                f"got {type(o).__name__}")
+        lights = tuple(self.lights)
+        for li in lights:
+            if not isinstance(li, PointLight | DirectionalLight | SphereLight | RectLight):
+                raise TypeError(f"not a fray light: {type(li).__name__}")
+        object.__setattr__(self, "objects", objs)
+        object.__setattr__(self, "lights", lights)
+        a = np.asarray(self.ambient, dtype=np.float64)
+        if a.shape != (3,) or np.any(a < 0):
+            raise ValueError(f"ambient must be 3 non-negative numbers, got {self.ambient}")
+        if not isinstance(self.background, Sky):
+            object.__setattr__(self, "background", Sky.constant(self.background))
+        if not 0 <= self.max_depth <= 64:
+            raise ValueError(f"max_depth must be in 0..64, got {self.max_depth}")
