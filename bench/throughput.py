@@ -5,7 +5,9 @@ and prints Mrays/s for raw ``EmbreeScene.run`` (primID only, one thread and spli
 over two) and for ``MeshAccelerator.intersect + surface``, with their ratios, so the
 cost of fray's float64 bookkeeping on top of Embree stays visible.
 
-Run: ``.venv/bin/python bench/throughput.py`` (about 10 s on two cores).
+Run: ``make bench`` or ``.venv/bin/python bench/throughput.py`` (about 30 s on two cores).
+The last lines time the whole `fray.render` pipeline on the same mesh, as a fraction of
+raw Embree at the same thread count.
 """
 
 from __future__ import annotations
@@ -88,6 +90,30 @@ def accelerator_rate(acc: MeshAccelerator, origins, directions, repeats: int = 5
     return len(origins) / _best(go, repeats) / 1e6
 
 
+def full_render_rate(mesh: Mesh, threads: int, lights: bool, repeats: int = 3):
+    """Mrays/s (camera rays per second) of `fray.render` on `mesh` at 640x480, 1 spp,
+    scene build (BVH) excluded: camera rays + intersection + shading (+ one shadow ray
+    per hit when `lights`)."""
+    import fray
+    from fray.render import renderer
+
+    scene = fray.Scene(
+        camera=fray.look_at((0.0, 0.0, 3.0), (0.0, 0.0, 0.0), fov=40),
+        objects=[fray.obj(mesh, fray.plastic((0.8, 0.5, 0.3)))],
+        lights=[fray.point_light((3.0, 3.0, 3.0), intensity=20.0)] if lights else [],
+        max_depth=0,
+    )
+    built = renderer.build(scene, threads=threads)
+    pixels = np.arange(WIDTH * HEIGHT, dtype=np.int64)
+    stats = renderer.TraceStats()
+
+    def go():
+        renderer._shade_band(built, scene, pixels, WIDTH, HEIGHT, 1, 0, stats)
+
+    go()
+    return WIDTH * HEIGHT / _best(go, repeats) / 1e6
+
+
 def main() -> None:
     t0 = time.perf_counter()
     mesh = sphere(radius=1.0, segments=1000, rings=501)
@@ -118,6 +144,18 @@ def main() -> None:
         rows.append((f"intersect + surface, {threads} thread(s)", full))
     for label, rate in rows:
         print(f"{label:38s} {rate:8.2f} {rate / raw1:9.2f}x")
+    import numba
+
+    print()
+    print("fray.render on the same mesh, 640x480, 1 spp (BVH build excluded):")
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        raw = raw1 if threads == 1 else raw2
+        for lights in (False, True):
+            rate = full_render_rate(mesh, threads, lights)
+            what = "with a point light (+1 shadow ray/hit)" if lights else "ambient only"
+            print(f"  {threads} thread(s), {what:40s} {rate:6.2f} Mrays/s = "
+                  f"{rate / raw:.2f} of raw embree at {threads} thread(s)")
     print(f"2-thread speed-up: raw {raw2 / raw1:.2f}x, "
           f"intersect+surface {rates[2][1] / rates[1][1]:.2f}x; "
           f"intersect+surface / raw at 2 threads: {rates[2][1] / raw2:.2f}")

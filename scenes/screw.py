@@ -1,0 +1,29 @@
+"""The paper's Fig. 4: an extruded square twisted into a screw, Torsion(1.4, bbox)."""
+
+import fray
+from fray import cos, max, sin
+
+
+def torsion(p, f):
+    """Twist field `f` about the y axis by `p` radians per unit of height (the paper's macro)."""
+    def g(x, y, z):
+        return f(x * cos(p * y) + z * sin(p * y), y, -x * sin(p * y) + z * cos(p * y))
+    return g
+
+
+def bbox(x, y, z):
+    return max(abs(x) - 1, abs(z) - 1)  # the extruded square
+
+
+def scene(twist=1.4, height=2.0):
+    screw = torsion(twist, bbox)
+    capped = lambda x, y, z: max(screw(x, y, z), abs(y) - height)  # noqa: E731
+    return fray.Scene(
+        camera=fray.look_at((0.0, 1.5, 9.0), (0.0, 0.0, 0.0), fov=35),
+        objects=[fray.obj(fray.implicit(capped), fray.plastic((0.85, 0.6, 0.25), specular=0.5),
+                          name="screw")],
+        lights=[fray.point_light((4.0, 6.0, 8.0), intensity=90.0),
+                fray.point_light((-6.0, 2.0, 4.0), intensity=25.0)],
+        background=fray.Sky((0.3, 0.3, 0.35), (0.1, 0.1, 0.2)),
+        ambient=(0.1, 0.1, 0.1),
+    )
