@@ -13,15 +13,44 @@ _os.environ.setdefault(
 __version__ = "0.1.0"
 
 from .expr import (  # noqa: E402  (the cache folder must be set before numba loads)
-    AX, AY, AZ, Vec, abs, atan2, clamp, cos, cross, dot, exp, floor, fract, length, log, max,
-    min, mix, mod, noise, normalize, pow, rotate, select, sin, smoothstep, sqrt, tan,
+    AX,
+    AY,
+    AZ,
+    Vec,
+    abs,
+    atan2,
+    clamp,
+    cos,
+    cross,
+    dot,
+    exp,
+    floor,
+    fract,
+    length,
+    log,
+    max,
+    min,
+    mix,
+    mod,
+    noise,
+    normalize,
+    pow,
+    rotate,
+    select,
+    sin,
+    smoothstep,
+    sqrt,
+    tan,
 )
 from .geometry.mesh import Mesh  # noqa: E402
 from .render.image import Image  # noqa: E402
 from .render.renderer import RenderInterrupted, render  # noqa: E402
 from .scene.camera import Camera, look_at  # noqa: E402
 from .scene.lights import (  # noqa: E402
-    directional_light, point_light, rect_light, sphere_light,
+    directional_light,
+    point_light,
+    rect_light,
+    sphere_light,
 )
 from .scene.materials import Material, glass, matte, metal, mirror, plastic  # noqa: E402
 from .scene.objects import Group, Object, group, implicit, obj  # noqa: E402
