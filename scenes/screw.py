@@ -20,8 +20,10 @@ def scene(twist=1.4, height=2.0):
     capped = lambda x, y, z: max(screw(x, y, z), abs(y) - height)  # noqa: E731
     return fray.Scene(
         camera=fray.look_at((0.0, 1.5, 9.0), (0.0, 0.0, 0.0), fov=35),
-        objects=[fray.obj(fray.implicit(capped), fray.plastic((0.85, 0.6, 0.25), specular=0.5),
-                          name="screw")],
+        # the twisted square reaches radius sqrt(2); like POV-Ray's contained_by
+        objects=[fray.obj(fray.implicit(capped, bounds=((-1.5, -height, -1.5),
+                                                        (1.5, height, 1.5))),
+                          fray.plastic((0.85, 0.6, 0.25), specular=0.5), name="screw")],
         lights=[fray.point_light((4.0, 6.0, 8.0), intensity=90.0),
                 fray.point_light((-6.0, 2.0, 4.0), intensity=25.0)],
         background=fray.Sky((0.3, 0.3, 0.35), (0.1, 0.1, 0.2)),

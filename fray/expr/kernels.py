@@ -278,6 +278,8 @@ def _ilog(lo, hi):
         return NAN, NAN
     rl = math.log(lo) if lo > 0.0 else -INF
     rh = math.log(hi) if hi > 0.0 else -INF
+    if lo < 0.0:  # partly undefined: see SQRT
+        rh = INF
     return rl, rh
 
 
@@ -297,7 +299,10 @@ def _ipow(al, ah, bl, bh):
         return NAN, NAN
     ll, lh = _ilog(max(al, 0.0), ah)
     ml, mh = _imul(ll, lh, bl, bh)
-    return _iexp(ml, mh)
+    rl, rh = _iexp(ml, mh)
+    if al < 0.0:  # partly undefined: see SQRT
+        rh = INF
+    return rl, rh
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -395,7 +400,9 @@ def _interval_op(op, ci, lo, hi, a, b, c, k):
                     rl, rh = NAN, NAN
                 else:
                     rl = math.sqrt(max(al, 0.0))
-                    rh = math.sqrt(ah)
+                    # partly undefined: NaN counts as outside (+inf), so the box may
+                    # hold an undefined-to-inside boundary that must not be skipped
+                    rh = math.sqrt(ah) if al >= 0.0 else INF
             elif op == SIN:
                 rl, rh = _icos(al - 0.5 * math.pi, ah - 0.5 * math.pi)
             elif op == COS:

@@ -109,28 +109,28 @@ class Expr:
 
     # -- arithmetic ------------------------------------------------------------
     def __add__(self, o):
-        return make("add", self, o)
+        return NotImplemented if _operand(o) is None else make("add", self, o)
 
     def __radd__(self, o):
-        return make("add", o, self)
+        return NotImplemented if _operand(o) is None else make("add", o, self)
 
     def __sub__(self, o):
-        return make("sub", self, o)
+        return NotImplemented if _operand(o) is None else make("sub", self, o)
 
     def __rsub__(self, o):
-        return make("sub", o, self)
+        return NotImplemented if _operand(o) is None else make("sub", o, self)
 
     def __mul__(self, o):
-        return make("mul", self, o)
+        return NotImplemented if _operand(o) is None else make("mul", self, o)
 
     def __rmul__(self, o):
-        return make("mul", o, self)
+        return NotImplemented if _operand(o) is None else make("mul", o, self)
 
     def __truediv__(self, o):
-        return make("div", self, o)
+        return NotImplemented if _operand(o) is None else make("div", self, o)
 
     def __rtruediv__(self, o):
-        return make("div", o, self)
+        return NotImplemented if _operand(o) is None else make("div", o, self)
 
     def __pow__(self, o):
         return power(self, o)
@@ -213,6 +213,15 @@ def power(a, b):
         if float(bv).is_integer() and abs(bv) <= 64:
             return make("powi", a, value=int(bv))
     return make("pow", a, b)
+
+
+def _operand(x):
+    """An operand of an arithmetic dunder, or None to return NotImplemented (so a Vec
+    or a Curve on the other side handles `expr * vec` itself)."""
+    if isinstance(x, Expr | bool | int | float) or (
+            hasattr(x, "__float__") and not hasattr(x, "__len__")):
+        return x
+    return None
 
 
 def make(op, *args, value=None) -> Expr:

@@ -43,6 +43,11 @@ class Vec:
         return f"Vec({self.x!r}, {self.y!r}, {self.z!r})"
 
     def _zip(self, o, f):
+        if not isinstance(o, Vec):
+            try:
+                o = Vec(o)
+            except (TypeError, ValueError):
+                return NotImplemented
         o = Vec.of(o)
         return Vec(f(self.x, o.x), f(self.y, o.y), f(self.z, o.z))
 
@@ -55,11 +60,14 @@ class Vec:
         return self._zip(o, lambda a, b: a - b)
 
     def __rsub__(self, o):
-        return Vec.of(o) - self
+        r = self.__neg__()._zip(o, lambda a, b: a + b)
+        return r
 
     def __mul__(self, s):
         if isinstance(s, Vec):
             return self._zip(s, lambda a, b: a * b)
+        if callable(s):  # a Curve or Surface: let it lift the product
+            return NotImplemented
         return Vec(self.x * s, self.y * s, self.z * s)
 
     __rmul__ = __mul__

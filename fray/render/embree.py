@@ -31,8 +31,11 @@ from fray.geometry.mesh import Mesh
 
 __all__ = ["MeshAccelerator", "MeshHits"]
 
-# Below this many rays per thread, the pool costs more than it saves.
+# Below this many rays per chunk, the pool costs more than it saves.
 _MIN_CHUNK = 4096
+# Chunks per thread and batch: more balance the load, each costs a pool round trip.
+_CHUNKS_PER_THREAD = 4
+_NO_ROWS = np.zeros(0, np.int64)
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,9 +63,55 @@ class MeshHits:
         return self.t.shape[0]
 
 
+@njit(cache=True, inline="always")
+def _refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz, u, v):  # pragma: no cover
+    """Barycentrics (bu, bv) of the ray's float64 hit on triangle (i0, i1, i2).
+
+    Moller-Trumbore in float64 against the triangle Embree picked, falling back to
+    Embree's float32 (u, v) when the ray is parallel to it; clamped onto the triangle
+    (float32 hits at edges may land just outside).
+    """
+    e1x = vertices[i1, 0] - vertices[i0, 0]
+    e1y = vertices[i1, 1] - vertices[i0, 1]
+    e1z = vertices[i1, 2] - vertices[i0, 2]
+    e2x = vertices[i2, 0] - vertices[i0, 0]
+    e2y = vertices[i2, 1] - vertices[i0, 1]
+    e2z = vertices[i2, 2] - vertices[i0, 2]
+    px = dy * e2z - dz * e2y
+    py = dz * e2x - dx * e2z
+    pz = dx * e2y - dy * e2x
+    det = e1x * px + e1y * py + e1z * pz
+    bu = u
+    bv = v
+    if abs(det) > 1e-300:
+        inv = 1.0 / det
+        tx = ox - vertices[i0, 0]
+        ty = oy - vertices[i0, 1]
+        tz = oz - vertices[i0, 2]
+        ru = (tx * px + ty * py + tz * pz) * inv
+        qx = ty * e1z - tz * e1y
+        qy = tz * e1x - tx * e1z
+        qz = tx * e1y - ty * e1x
+        rv = (dx * qx + dy * qy + dz * qz) * inv
+        if np.isfinite(ru) and np.isfinite(rv):
+            bu, bv = ru, rv
+    bu = max(bu, 0.0)
+    bv = max(bv, 0.0)
+    s = bu + bv
+    if s > 1.0:
+        bu /= s
+        bv /= s
+    return bu, bv
+
+
 @njit(cache=True, parallel=True)
-def _surface_kernel(geom, prim, u, v, origins, directions, vertices, normals, uvs, faces,
-                    face_offset, pos, ns, ng, tex):  # pragma: no cover - compiled
+def _surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_offset,
+                    pos, ns, ng, tex, t):  # pragma: no cover - compiled
+    """Float64 hit point, normals, uv and distance t = (P - o) . d of each ray in one pass.
+
+    ``vertices`` rows are (x, y, z, nx, ny, nz, u, v): one 64-byte line per vertex, as
+    nearly every ray hits a different triangle and the gathers are what this waits for.
+    """
     n = geom.shape[0]
     for i in prange(n):
         g = geom[i]
@@ -73,55 +122,39 @@ def _surface_kernel(geom, prim, u, v, origins, directions, vertices, normals, uv
                 ng[i, k] = 0.0
             tex[i, 0] = 0.0
             tex[i, 1] = 0.0
+            t[i] = np.inf
             continue
         f = face_offset[g] + prim[i]
         i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        ox, oy, oz = origins[i, 0], origins[i, 1], origins[i, 2]
+        dx, dy, dz = directions[i, 0], directions[i, 1], directions[i, 2]
+        bu, bv = _refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz,
+                         np.float64(u[i]), np.float64(v[i]))
+        bw = 1.0 - bu - bv
         e1x = vertices[i1, 0] - vertices[i0, 0]
         e1y = vertices[i1, 1] - vertices[i0, 1]
         e1z = vertices[i1, 2] - vertices[i0, 2]
         e2x = vertices[i2, 0] - vertices[i0, 0]
         e2y = vertices[i2, 1] - vertices[i0, 1]
         e2z = vertices[i2, 2] - vertices[i0, 2]
-        dx, dy, dz = directions[i, 0], directions[i, 1], directions[i, 2]
-        # Moller-Trumbore in float64 against the triangle Embree picked.
-        px = dy * e2z - dz * e2y
-        py = dz * e2x - dx * e2z
-        pz = dx * e2y - dy * e2x
-        det = e1x * px + e1y * py + e1z * pz
-        bu = np.float64(u[i])
-        bv = np.float64(v[i])
-        if abs(det) > 1e-300:
-            inv = 1.0 / det
-            tx = origins[i, 0] - vertices[i0, 0]
-            ty = origins[i, 1] - vertices[i0, 1]
-            tz = origins[i, 2] - vertices[i0, 2]
-            ru = (tx * px + ty * py + tz * pz) * inv
-            qx = ty * e1z - tz * e1y
-            qy = tz * e1x - tx * e1z
-            qz = tx * e1y - ty * e1x
-            rv = (dx * qx + dy * qy + dz * qz) * inv
-            if np.isfinite(ru) and np.isfinite(rv):
-                bu, bv = ru, rv
-        # Keep the point on the triangle (float32 hits at edges may land just outside).
-        bu = max(bu, 0.0)
-        bv = max(bv, 0.0)
-        s = bu + bv
-        if s > 1.0:
-            bu /= s
-            bv /= s
-        bw = 1.0 - bu - bv
-        pos[i, 0] = vertices[i0, 0] + bu * e1x + bv * e2x
-        pos[i, 1] = vertices[i0, 1] + bu * e1y + bv * e2y
-        pos[i, 2] = vertices[i0, 2] + bu * e1z + bv * e2z
+        px = vertices[i0, 0] + bu * e1x + bv * e2x
+        py = vertices[i0, 1] + bu * e1y + bv * e2y
+        pz = vertices[i0, 2] + bu * e1z + bv * e2z
+        pos[i, 0] = px
+        pos[i, 1] = py
+        pos[i, 2] = pz
+        # (x * dx + z * dz) + y * dy: the association np.einsum("ij,ij->i") used for t
+        # before this was fused, so t is unchanged to the last bit
+        t[i] = ((px - ox) * dx + (pz - oz) * dz) + (py - oy) * dy
         gx = e1y * e2z - e1z * e2y
         gy = e1z * e2x - e1x * e2z
         gz = e1x * e2y - e1y * e2x
         gl = np.sqrt(gx * gx + gy * gy + gz * gz)
         if gl > 0.0:
             gx, gy, gz = gx / gl, gy / gl, gz / gl
-        sx = bw * normals[i0, 0] + bu * normals[i1, 0] + bv * normals[i2, 0]
-        sy = bw * normals[i0, 1] + bu * normals[i1, 1] + bv * normals[i2, 1]
-        sz = bw * normals[i0, 2] + bu * normals[i1, 2] + bv * normals[i2, 2]
+        sx = bw * vertices[i0, 3] + bu * vertices[i1, 3] + bv * vertices[i2, 3]
+        sy = bw * vertices[i0, 4] + bu * vertices[i1, 4] + bv * vertices[i2, 4]
+        sz = bw * vertices[i0, 5] + bu * vertices[i1, 5] + bv * vertices[i2, 5]
         sl = np.sqrt(sx * sx + sy * sy + sz * sz)
         if sl > 1e-12:
             sx, sy, sz = sx / sl, sy / sl, sz / sl
@@ -129,8 +162,71 @@ def _surface_kernel(geom, prim, u, v, origins, directions, vertices, normals, uv
             sx, sy, sz = gx, gy, gz
         ng[i, 0], ng[i, 1], ng[i, 2] = gx, gy, gz
         ns[i, 0], ns[i, 1], ns[i, 2] = sx, sy, sz
-        tex[i, 0] = bw * uvs[i0, 0] + bu * uvs[i1, 0] + bv * uvs[i2, 0]
-        tex[i, 1] = bw * uvs[i0, 1] + bu * uvs[i1, 1] + bv * uvs[i2, 1]
+        tex[i, 0] = bw * vertices[i0, 6] + bu * vertices[i1, 6] + bv * vertices[i2, 6]
+        tex[i, 1] = bw * vertices[i0, 7] + bu * vertices[i1, 7] + bv * vertices[i2, 7]
+
+
+@njit(cache=True, parallel=True)
+def _distance_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_offset,
+                     t):  # pragma: no cover - compiled
+    """Only the float64 distance of `_surface_kernel` (bit-identical), for shadow rays."""
+    for i in prange(geom.shape[0]):
+        g = geom[i]
+        if g < 0:
+            t[i] = np.inf
+            continue
+        f = face_offset[g] + prim[i]
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        ox, oy, oz = origins[i, 0], origins[i, 1], origins[i, 2]
+        dx, dy, dz = directions[i, 0], directions[i, 1], directions[i, 2]
+        bu, bv = _refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz,
+                         np.float64(u[i]), np.float64(v[i]))
+        px = vertices[i0, 0] + bu * (vertices[i1, 0] - vertices[i0, 0]) \
+            + bv * (vertices[i2, 0] - vertices[i0, 0])
+        py = vertices[i0, 1] + bu * (vertices[i1, 1] - vertices[i0, 1]) \
+            + bv * (vertices[i2, 1] - vertices[i0, 1])
+        pz = vertices[i0, 2] + bu * (vertices[i1, 2] - vertices[i0, 2]) \
+            + bv * (vertices[i2, 2] - vertices[i0, 2])
+        t[i] = ((px - ox) * dx + (pz - oz) * dz) + (py - oy) * dy  # as _surface_kernel
+
+
+@njit(cache=True, nogil=True)
+def _local32_kernel(o, d, tm, center, rows, a, b, o32, d32, t32):  # pragma: no cover
+    """Rays a..b (rays rows[a..b] when rows is not empty) as Embree wants them, in one
+    pass: float32, origins in the local frame, tmax rounded down so Embree never
+    reports a hit beyond the float64 tmax.
+
+    nogil: it runs in the pool's threads, next to Embree.
+    """
+    gather = rows.shape[0] > 0
+    for j in range(b - a):
+        i = rows[a + j] if gather else a + j
+        for k in range(3):
+            o32[j, k] = np.float32(o[i, k] - center[k])
+            d32[j, k] = np.float32(d[i, k])
+        t = np.float32(tm[i])
+        if t > tm[i]:
+            t = np.nextafter(t, np.float32(0.0))
+        t32[j] = t
+
+
+@njit(cache=True, nogil=True)
+def _store_hits_kernel(g, p, tfar, hu, hv, a, geom, prim, t, u, v):  # pragma: no cover
+    """Embree's float32 answers for rays a.. into the batch's arrays; misses get
+    prim -1, t inf, u = v = 0 (Embree leaves tfar at tmax and u, v undefined)."""
+    for j in range(g.shape[0]):
+        i = a + j
+        geom[i] = g[j]
+        if g[j] >= 0:
+            prim[i] = p[j]
+            t[i] = tfar[j]
+            u[i] = hu[j]
+            v[i] = hv[j]
+        else:
+            prim[i] = -1
+            t[i] = np.inf
+            u[i] = 0.0
+            v[i] = 0.0
 
 
 def _rays(origins, directions) -> tuple[np.ndarray, np.ndarray]:
@@ -196,6 +292,9 @@ class MeshAccelerator:
             self._normals = np.zeros((0, 3))
             self._uv = np.zeros((0, 2))
             self._faces = np.zeros((0, 3), dtype=np.int64)
+        # what the surface kernels read of a vertex, interleaved: x y z nx ny nz u v
+        self._vdata = np.ascontiguousarray(
+            np.concatenate([self._vertices, self._normals, self._uv], axis=1))
 
         self._scene = None
         if meshes:
@@ -255,34 +354,43 @@ class MeshAccelerator:
 
     # -- queries ---------------------------------------------------------------------
 
-    def _prepare(self, origins, directions, tmax):
+    def _prepare(self, origins, directions, tmax, rows=None):
         """Validate a batch; return n and a function giving a chunk's float32 rays.
 
-        The float32 conversion runs per chunk, so it is shared out over the threads.
+        With ``rows``, the batch is those rays only (n = len(rows)), gathered during the
+        float32 conversion instead of in a float64 copy first. The conversion runs per
+        chunk (`_local32_kernel`, without the GIL), so it is shared out over the threads.
         """
         o, d = _rays(origins, directions)
-        n = o.shape[0]
         tm = np.asarray(tmax, dtype=np.float64)
         if np.isnan(tm).any() or (tm < 0).any():
             raise ValueError("tmax must be >= 0 (and not NaN)")
-        tm = np.broadcast_to(tm, (n,))
+        tm = np.broadcast_to(tm, (o.shape[0],))
+        if rows is None:
+            n = o.shape[0]
+            rows = _NO_ROWS
+        else:
+            rows = np.ascontiguousarray(rows, dtype=np.int64)
+            if rows.ndim != 1 or (len(rows) and (rows.min() < 0 or rows.max() >= o.shape[0])):
+                raise ValueError(f"rows must be indices of the {o.shape[0]} rays")
+            n = len(rows)
         center = self._center
 
         def chunk(a: int, b: int):
-            o32 = np.ascontiguousarray(o[a:b] - center, dtype=np.float32)
-            d32 = np.ascontiguousarray(d[a:b], dtype=np.float32)
-            with np.errstate(over="ignore"):
-                t32 = tm[a:b].astype(np.float32)  # a fresh array: Embree overwrites it
-            # Round down, so Embree never reports a hit beyond the float64 tmax.
-            up = t32 > tm[a:b]
-            if up.any():
-                t32[up] = np.nextafter(t32[up], np.float32(0))
+            o32 = np.empty((b - a, 3), np.float32)
+            d32 = np.empty((b - a, 3), np.float32)
+            t32 = np.empty(b - a, np.float32)  # a fresh array: Embree overwrites it
+            _local32_kernel(o, d, tm, center, rows, a, b, o32, d32, t32)
             return o32, d32, t32
 
         return n, chunk
 
     def _chunks(self, n: int) -> list[tuple[int, int]]:
-        k = max(1, min(self._threads, n // _MIN_CHUNK))
+        """Contiguous chunks, a few per thread so that a thread given cheap rays (sky)
+        takes more chunks than one given expensive ones."""
+        if self._threads == 1:
+            return [(0, n)]
+        k = max(1, min(_CHUNKS_PER_THREAD * self._threads, n // _MIN_CHUNK))
         edges = np.linspace(0, n, k + 1).astype(np.int64)
         return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
 
@@ -295,38 +403,39 @@ class MeshAccelerator:
             for f in [self._pool.submit(work, a, b) for a, b in chunks]:
                 f.result()
 
-    def intersect(self, origins, directions, tmax=np.inf) -> MeshHits:
+    def intersect(self, origins, directions, tmax=np.inf, rows=None) -> MeshHits:
         """Closest hits with t in (0, tmax]; directions need not be unit length.
 
         ``t`` is measured in units of each direction's length. Rays with NaN or zero
-        directions miss.
+        directions miss. With ``rows`` (indices), only those rays are traced and the
+        result has one entry per row.
         """
-        n, chunk = self._prepare(origins, directions, tmax)
-        t = np.full(n, np.inf)
-        geom = np.full(n, -1, dtype=np.int32)
-        prim = np.full(n, -1, dtype=np.int32)
-        u = np.zeros(n)
-        v = np.zeros(n)
-        if n and self._scene is not None:
-            scene = self._scene
+        n, chunk = self._prepare(origins, directions, tmax, rows)
+        if not n or self._scene is None:
+            return MeshHits(np.full(n, np.inf), np.full(n, -1, dtype=np.int32),
+                            np.full(n, -1, dtype=np.int32), np.zeros(n), np.zeros(n))
+        t = np.empty(n)
+        geom = np.empty(n, dtype=np.int32)
+        prim = np.empty(n, dtype=np.int32)
+        u = np.empty(n)
+        v = np.empty(n)
+        scene = self._scene
 
-            def work(a: int, b: int) -> None:
-                o32, d32, t32 = chunk(a, b)
-                r = scene.run(o32, d32, dists=t32, output=1)
-                g = r["geomID"]
-                hit = g >= 0
-                geom[a:b] = g
-                prim[a:b] = np.where(hit, r["primID"], -1)
-                t[a:b] = np.where(hit, r["tfar"], np.inf)
-                u[a:b] = np.where(hit, r["u"], 0.0)
-                v[a:b] = np.where(hit, r["v"], 0.0)
+        def work(a: int, b: int) -> None:
+            o32, d32, t32 = chunk(a, b)
+            r = scene.run(o32, d32, dists=t32, output=1)
+            _store_hits_kernel(r["geomID"], r["primID"], r["tfar"], r["u"], r["v"], a,
+                               geom, prim, t, u, v)
 
-            self._map(work, n)
+        self._map(work, n)
         return MeshHits(t, geom, prim, u, v)
 
-    def occluded(self, origins, directions, tmax=np.inf) -> np.ndarray:
-        """True where something lies on the ray within (0, tmax] (any hit, not the closest)."""
-        n, chunk = self._prepare(origins, directions, tmax)
+    def occluded(self, origins, directions, tmax=np.inf, rows=None) -> np.ndarray:
+        """True where something lies on the ray within (0, tmax] (any hit, not the closest).
+
+        With ``rows`` (indices), only those rays are traced; one answer per row.
+        """
+        n, chunk = self._prepare(origins, directions, tmax, rows)
         out = np.zeros(n, dtype=bool)
         if n and self._scene is not None:
             scene = self._scene
@@ -338,7 +447,18 @@ class MeshAccelerator:
             self._map(work, n)
         return out
 
-    def surface(self, hits: MeshHits, origins, directions):
+    def _check_hits(self, hits: MeshHits, origins, directions):
+        o, d = _rays(origins, directions)
+        n = len(hits)
+        if o.shape[0] != n:
+            raise ValueError(f"{n} hits but {o.shape[0]} rays")
+        geom = np.ascontiguousarray(hits.geom, dtype=np.int32)
+        if n and (self._scene is None or geom.max() >= len(self._meshes)):
+            if (geom >= 0).any():
+                raise ValueError("hits refer to meshes this accelerator does not have")
+        return n, geom, o, d
+
+    def surface(self, hits: MeshHits, origins, directions, t=None):
         """Surface data at ``hits`` of these rays, recomputed in float64.
 
         Returns (position (n, 3), shading normal (n, 3), geometric normal (n, 3),
@@ -347,27 +467,43 @@ class MeshAccelerator:
         normal interpolates the mesh's per-vertex normals; the geometric normal is the
         face's, outward by winding (not flipped toward the ray). uv is zero for meshes
         without uv. Misses get NaN positions and zero normals and uv.
+
+        ``t``, an optional (n,) float64 array, receives `distances` in the same pass.
         """
-        o, d = _rays(origins, directions)
-        n = len(hits)
-        if o.shape[0] != n:
-            raise ValueError(f"{n} hits but {o.shape[0]} rays")
+        n, geom, o, d = self._check_hits(hits, origins, directions)
         pos = np.empty((n, 3))
         ns = np.empty((n, 3))
         ng = np.empty((n, 3))
         tex = np.empty((n, 2))
+        if t is None:
+            t = np.empty(n)
+        elif t.shape != (n,) or t.dtype != np.float64:
+            raise ValueError(f"t must be a float64 array of shape ({n},)")
         if n == 0:
             return pos, ns, ng, tex
-        geom = np.ascontiguousarray(hits.geom, dtype=np.int32)
-        if self._scene is None or geom.max() >= len(self._meshes):
-            if (geom >= 0).any():
-                raise ValueError("hits refer to meshes this accelerator does not have")
         _surface_kernel(
             geom, np.ascontiguousarray(hits.prim, dtype=np.int32),
             np.ascontiguousarray(hits.u, dtype=np.float64),
             np.ascontiguousarray(hits.v, dtype=np.float64),
             np.ascontiguousarray(o), np.ascontiguousarray(d),
-            self._vertices, self._normals, self._uv, self._faces, self._face_offset,
-            pos, ns, ng, tex,
+            self._vdata, self._faces, self._face_offset, pos, ns, ng, tex, t,
         )
         return pos, ns, ng, tex
+
+    def distances(self, hits: MeshHits, origins, directions) -> np.ndarray:
+        """Float64 distance (P - o) . d of each hit's `surface` position P; inf for misses.
+
+        Bit-identical to what ``surface`` gives, without its normals and uv: what a
+        shadow ray needs, where Embree's float32 ``hits.t`` is too coarse to restart from.
+        """
+        n, geom, o, d = self._check_hits(hits, origins, directions)
+        t = np.empty(n)
+        if n:
+            _distance_kernel(
+                geom, np.ascontiguousarray(hits.prim, dtype=np.int32),
+                np.ascontiguousarray(hits.u, dtype=np.float64),
+                np.ascontiguousarray(hits.v, dtype=np.float64),
+                np.ascontiguousarray(o), np.ascontiguousarray(d),
+                self._vdata, self._faces, self._face_offset, t,
+            )
+        return t

@@ -135,7 +135,7 @@ def march(code, consts, nregs, out, origins, dirs, t0, t1, eps, refine, max_step
                     fb = regs[out, j]
                     if fa[j] != fa[j] or fb != fb:
                         flags[g] |= FLAG_NAN
-                    if _inside(fa[j]) != _inside(fb) and fa[j] == fa[j] and fb == fb:
+                    if _inside(fa[j]) != _inside(fb):  # NaN counts as outside
                         ba[r] = t[r]
                         bb[r] = tb[r]
                         fa[j] = 1.0 if _inside(fa[j]) else -1.0  # side of the start

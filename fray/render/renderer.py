@@ -17,7 +17,14 @@ from .. import __version__
 from .build import build
 from .image import Image
 from .implicit import TraceStats
-from .shading_kernels import camera_rays, light_samples, scatter
+from .shading_kernels import (
+    add_hit_radiance,
+    add_sky,
+    camera_rays,
+    first_hit_aovs,
+    light_samples,
+    scatter,
+)
 from .tracer import closest_hit, shadow_transmittance
 
 __all__ = ["render", "RenderInterrupted"]
@@ -41,13 +48,12 @@ def _check_size(width, height, spp):
         raise ValueError(f"image of {width}x{height} pixels is too large (max 64 Mpixels)")
 
 
-def _sky(bg, dirs):
-    t = np.clip(dirs[:, 1], 0.0, 1.0)[:, None]
-    return (1 - t) * np.asarray(bg.horizon) + t * np.asarray(bg.zenith)
-
-
 def _shade_band(built, scene, pixels, width, height, spp, seed, stats):
-    """Radiance of each sample of `pixels` (n*spp, 3) and the first-hit AOVs."""
+    """Radiance of each sample of `pixels` (n*spp, 3) and the first-hit AOVs.
+
+    Each pass reads the batch's ray arrays in place through index arrays (no per-hit
+    copies); the first bounce has one ray per sample, so its sums run in parallel.
+    """
     eye, right, up, fwd = scene.camera.basis()
     tan_half = np.tan(np.radians(scene.camera.fov) / 2)
     n = len(pixels) * spp
@@ -55,11 +61,15 @@ def _shade_band(built, scene, pixels, width, height, spp, seed, stats):
     dirs = np.empty((n, 3))
     camera_rays(eye, right, up, fwd, tan_half, width, height, pixels, spp, seed, origins, dirs)
     radiance = np.zeros((n, 3))
-    weight = np.ones((n, 3))
+    weight = np.broadcast_to(np.ones(3), (n, 3))  # w * x == x: the first bounce's weight
     sample_id = np.arange(n)
-    ambient = np.asarray(scene.ambient)
+    ambient = np.asarray(scene.ambient, dtype=np.float64)
+    horizon = np.asarray(scene.background.horizon, dtype=np.float64)
+    zenith = np.asarray(scene.background.zenith, dtype=np.float64)
+    materials = built.materials
     lights = built.lights
     total = int(lights[:, 15].sum()) if len(lights) else 0
+    no_light = np.zeros((0, 3))
     first = None
     for depth in range(scene.max_depth + 1):
         if len(origins) == 0:
@@ -67,39 +77,33 @@ def _shade_band(built, scene, pixels, width, height, spp, seed, stats):
         h = closest_hit(built, origins, dirs, np.inf, stats)
         if depth == 0:
             first = h
-        miss = ~h.hit
-        np.add.at(radiance, sample_id[miss], weight[miss] * _sky(scene.background, dirs[miss]))
-        idx = np.nonzero(h.hit)[0]
+        unique = depth == 0  # later bounces may hold a reflected and a refracted ray
+        add_sky(radiance, sample_id, weight, dirs, h.obj, horizon, zenith, unique)
+        idx = np.flatnonzero(h.obj >= 0)
         if len(idx) == 0:
             break
-        mat = built.materials[h.obj[idx]]
-        pos = h.position[idx]
-        nrm = h.normal[idx]
-        view = dirs[idx]
-        w = weight[idx]
-        sid = sample_id[idx]
-        off = h.offset[idx]
-        color = mat[:, 11:14] + ambient * mat[:, 0:3] * mat[:, 3:4] * mat[:, 10:11]
+        srgb = vis = no_light
         if total:
             m = len(idx)
             so = np.empty((m * total, 3))
             sd = np.empty((m * total, 3))
             st = np.empty(m * total)
             srgb = np.empty((m * total, 3))
-            light_samples(pos, nrm, view, mat, off, lights, total, seed, sid // spp, sid % spp,
-                          depth, so, sd, st, srgb)
-            st[~np.any(srgb > 0, axis=1)] = 0.0
+            light_samples(idx, h.obj, h.position, h.normal, dirs, materials, h.offset,
+                          sample_id, spp, lights, total, seed, depth, so, sd, st, srgb)
             vis = shadow_transmittance(built, so, sd, st, stats)
-            color = color + (srgb * vis).reshape(m, total, 3).sum(axis=1)
-        np.add.at(radiance, sid, w * color)
+        add_hit_radiance(radiance, sample_id, weight, idx, h.obj, materials, ambient, srgb,
+                         vis, total, unique)
         if depth == scene.max_depth:
             break
         m = len(idx)
         ro, rd, rw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         to, td, tw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
-        scatter(pos, nrm, h.geo_normal[idx], view, mat, w, off, ro, rd, rw, to, td, tw)
+        scatter(idx, h.obj, h.position, h.normal, h.geo_normal, dirs, materials, weight,
+                h.offset, ro, rd, rw, to, td, tw)
         keep_r = rw.max(axis=1) > MIN_WEIGHT
         keep_t = tw.max(axis=1) > MIN_WEIGHT
+        sid = sample_id[idx]
         origins = np.concatenate([ro[keep_r], to[keep_t]])
         dirs = np.concatenate([rd[keep_r], td[keep_t]])
         weight = np.concatenate([rw[keep_r], tw[keep_t]])
@@ -134,16 +138,9 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
             y1 = min(height, y0 + rows_per_band)
             pixels = np.arange(y0 * width, y1 * width, dtype=np.int64)
             rad, first = _shade_band(built, scene, pixels, width, height, spp, seed, stats)
-            beauty[pixels] = rad.reshape(-1, spp, 3).mean(axis=1)
-            alpha[pixels] = first.hit.reshape(-1, spp).mean(axis=1)
-            s0 = np.arange(len(pixels)) * spp  # AOVs from each pixel's first sample
-            hit0 = first.obj[s0] >= 0
-            px = pixels[hit0]
-            depth[px] = first.t[s0][hit0]
-            nv = first.normal[s0][hit0]
-            object_id[px] = first.obj[s0][hit0]
-            albedo[px] = built.materials[first.obj[s0][hit0]][:, 0:3]
-            normal[px] = nv
+            beauty[pixels] = rad if spp == 1 else rad.reshape(-1, spp, 3).mean(axis=1)
+            first_hit_aovs(pixels, spp, first.obj, first.t, first.normal, built.materials,
+                           alpha, depth, normal, albedo, object_id)
             done_rows = y1
             if progress is not None:
                 progress(done_rows, height)

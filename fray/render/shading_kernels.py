@@ -12,7 +12,8 @@ import numpy as np
 
 from .rng import uniform
 
-__all__ = ["camera_rays", "light_samples", "scatter"]
+__all__ = ["camera_rays", "light_samples", "scatter", "add_sky", "add_hit_radiance",
+           "first_hit_aovs"]
 
 # random-number dimensions, per bounce (DIM_STRIDE apart)
 DIM_PIXEL = 0
@@ -58,33 +59,48 @@ def _facing(nx, ny, nz, dx, dy, dz):
     return nx, ny, nz
 
 
-@numba.njit(cache=True, parallel=True)
-def light_samples(pos, normal, view, mat, offset, lights, total, seed, pixel, sample, bounce,
-                  s_orig, s_dir, s_tmax, s_rgb):
-    """For each hit and each light sample: a shadow ray and its unshadowed contribution.
+@numba.njit(cache=True, inline="always")
+def _light_uniforms(seed, pixel, sample, bounce, k):
+    """The two random numbers of light sample k; drawn only by area lights (point and
+    directional lights use none, and hashing costs as much as the rest of their work)."""
+    dim = bounce * DIM_STRIDE + DIM_LIGHT + 2 * k
+    return uniform(seed, pixel, sample, dim), uniform(seed, pixel, sample, dim + 1)
 
-    Lambert + Blinn-Phong, lights as in `build._light_row`; a contribution of 0
-    (light behind the surface) comes with tmax = 0 so it is never traced.
+
+@numba.njit(cache=True, parallel=True)
+def light_samples(idx, obj, pos, normal, dirs, materials, offset, sample_id, spp, lights,
+                  total, seed, bounce, s_orig, s_dir, s_tmax, s_rgb):
+    """For each hit ray idx[i] and each light sample: a shadow ray and its unshadowed
+    contribution, written at i * total + sample.
+
+    Reads the hit's data straight from the batch's ray arrays and its material row from
+    `materials[obj]`, so no per-hit copies are made. Lambert + Blinn-Phong, lights as in
+    `build._light_row`; a contribution with no positive channel (light behind the
+    surface) comes with tmax = 0 so it is never traced. The random numbers use the hit's
+    band-local sample number (pixel = sample_id // spp, sample = sample_id % spp).
     mat columns: r g b diffuse specular shininess reflection metallic ...
     """
-    n = pos.shape[0]
+    n = idx.shape[0]
     for i in numba.prange(n):
-        nx, ny, nz = _facing(normal[i, 0], normal[i, 1], normal[i, 2],
-                             view[i, 0], view[i, 1], view[i, 2])
-        kd = mat[i, 3]
-        ks = mat[i, 4]
-        shin = mat[i, 5]
-        ox = pos[i, 0] + nx * offset[i]
-        oy = pos[i, 1] + ny * offset[i]
-        oz = pos[i, 2] + nz * offset[i]
+        r = idx[i]
+        m = obj[r]
+        vx = dirs[r, 0]
+        vy = dirs[r, 1]
+        vz = dirs[r, 2]
+        pixel = sample_id[r] // spp
+        sample = sample_id[r] % spp
+        nx, ny, nz = _facing(normal[r, 0], normal[r, 1], normal[r, 2], vx, vy, vz)
+        kd = materials[m, 3]
+        ks = materials[m, 4]
+        shin = materials[m, 5]
+        ox = pos[r, 0] + nx * offset[r]
+        oy = pos[r, 1] + ny * offset[r]
+        oz = pos[r, 2] + nz * offset[r]
         k = i * total
         for li in range(lights.shape[0]):
             kind = int(lights[li, 0])
             ns = int(lights[li, 15])
             for s in range(ns):
-                u1 = uniform(seed, pixel[i], sample[i], bounce * DIM_STRIDE + DIM_LIGHT + 2 * k)
-                u2 = uniform(seed, pixel[i], sample[i],
-                             bounce * DIM_STRIDE + DIM_LIGHT + 2 * k + 1)
                 if kind == 1:  # directional: travels along (lx, ly, lz)
                     wx = -lights[li, 1]
                     wy = -lights[li, 2]
@@ -97,6 +113,7 @@ def light_samples(pos, normal, view, mat, offset, lights, total, seed, pixel, sa
                         ly = lights[li, 2]
                         lz = lights[li, 3]
                     elif kind == 2:  # sphere: a point on the disc facing the shading point
+                        u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k)
                         cx = lights[li, 1] - ox
                         cy = lights[li, 2] - oy
                         cz = lights[li, 3] - oz
@@ -127,6 +144,7 @@ def light_samples(pos, normal, view, mat, offset, lights, total, seed, pixel, sa
                         ly = lights[li, 2] + rr * (math.cos(ph) * ty + math.sin(ph) * by)
                         lz = lights[li, 3] + rr * (math.cos(ph) * tz + math.sin(ph) * bz)
                     else:  # rectangle, stratified along a sqrt(ns) grid
+                        u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k)
                         g = int(math.sqrt(ns))
                         if g * g < ns:
                             g += 1
@@ -160,9 +178,9 @@ def light_samples(pos, normal, view, mat, offset, lights, total, seed, pixel, sa
                     s_rgb[k, 2] = 0.0
                 else:
                     s_tmax[k] = dist
-                    hx = wx - view[i, 0]
-                    hy = wy - view[i, 1]
-                    hz = wz - view[i, 2]
+                    hx = wx - vx
+                    hy = wy - vy
+                    hz = wz - vz
                     hl = math.sqrt(hx * hx + hy * hy + hz * hz)
                     spec = 0.0
                     if ks > 0.0 and hl > 0.0:
@@ -171,7 +189,9 @@ def light_samples(pos, normal, view, mat, offset, lights, total, seed, pixel, sa
                             spec = ks * nh**shin
                     e = falloff * cos_l / ns
                     for c in range(3):
-                        s_rgb[k, c] = lights[li, 10 + c] * e * (kd * mat[i, c] + spec)
+                        s_rgb[k, c] = lights[li, 10 + c] * e * (kd * materials[m, c] + spec)
+                    if not (s_rgb[k, 0] > 0.0 or s_rgb[k, 1] > 0.0 or s_rgb[k, 2] > 0.0):
+                        s_tmax[k] = 0.0  # nothing to carry: not worth a shadow ray
                 k += 1
 
 
@@ -188,20 +208,23 @@ def _fresnel(cos_i, eta):
 
 
 @numba.njit(cache=True, parallel=True)
-def scatter(pos, normal, geo_normal, view, mat, weight, offset,
+def scatter(idx, obj, pos, normal, geo_normal, dirs, materials, weight, offset,
             r_orig, r_dir, r_w, t_orig, t_dir, t_w):
-    """Mirror and refracted rays of each hit, with their throughput weights."""
-    n = pos.shape[0]
+    """Mirror and refracted rays of each hit ray idx[i], with their throughput weights,
+    written at i; the hit's data is read in place, its material from `materials[obj]`."""
+    n = idx.shape[0]
     for i in numba.prange(n):
-        dx = view[i, 0]
-        dy = view[i, 1]
-        dz = view[i, 2]
-        nx, ny, nz = _facing(normal[i, 0], normal[i, 1], normal[i, 2], dx, dy, dz)
-        entering = (geo_normal[i, 0] * dx + geo_normal[i, 1] * dy + geo_normal[i, 2] * dz) < 0.0
-        refl = mat[i, 6]
-        metallic = mat[i, 7]
-        trans = mat[i, 8]
-        ior = mat[i, 9]
+        q = idx[i]
+        m = obj[q]
+        dx = dirs[q, 0]
+        dy = dirs[q, 1]
+        dz = dirs[q, 2]
+        nx, ny, nz = _facing(normal[q, 0], normal[q, 1], normal[q, 2], dx, dy, dz)
+        entering = (geo_normal[q, 0] * dx + geo_normal[q, 1] * dy + geo_normal[q, 2] * dz) < 0.0
+        refl = materials[m, 6]
+        metallic = materials[m, 7]
+        trans = materials[m, 8]
+        ior = materials[m, 9]
         cos_i = -(nx * dx + ny * dy + nz * dz)
         if cos_i < 0.0:
             cos_i = 0.0
@@ -214,9 +237,9 @@ def scatter(pos, normal, geo_normal, view, mat, weight, offset,
             wr = trans * f
             wt = trans * (1.0 - f)
         for c in range(3):
-            tint = mat[i, c] if metallic > 0.0 else 1.0
-            r_w[i, c] = weight[i, c] * (refl * tint + wr)
-            t_w[i, c] = weight[i, c] * wt * mat[i, c]
+            tint = materials[m, c] if metallic > 0.0 else 1.0
+            r_w[i, c] = weight[q, c] * (refl * tint + wr)
+            t_w[i, c] = weight[q, c] * wt * materials[m, c]
         rx = dx + 2.0 * cos_i * nx
         ry = dy + 2.0 * cos_i * ny
         rz = dz + 2.0 * cos_i * nz
@@ -224,9 +247,9 @@ def scatter(pos, normal, geo_normal, view, mat, weight, offset,
         r_dir[i, 0] = rx / rl
         r_dir[i, 1] = ry / rl
         r_dir[i, 2] = rz / rl
-        r_orig[i, 0] = pos[i, 0] + nx * offset[i]
-        r_orig[i, 1] = pos[i, 1] + ny * offset[i]
-        r_orig[i, 2] = pos[i, 2] + nz * offset[i]
+        r_orig[i, 0] = pos[q, 0] + nx * offset[q]
+        r_orig[i, 1] = pos[q, 1] + ny * offset[q]
+        r_orig[i, 2] = pos[q, 2] + nz * offset[q]
         if wt > 0.0:
             k = eta * cos_i - cos_t
             tx = eta * dx + k * nx
@@ -240,6 +263,95 @@ def scatter(pos, normal, geo_normal, view, mat, weight, offset,
             t_dir[i, 0] = dx
             t_dir[i, 1] = dy
             t_dir[i, 2] = dz
-        t_orig[i, 0] = pos[i, 0] - nx * offset[i]
-        t_orig[i, 1] = pos[i, 1] - ny * offset[i]
-        t_orig[i, 2] = pos[i, 2] - nz * offset[i]
+        t_orig[i, 0] = pos[q, 0] - nx * offset[q]
+        t_orig[i, 1] = pos[q, 1] - ny * offset[q]
+        t_orig[i, 2] = pos[q, 2] - nz * offset[q]
+
+
+@numba.njit(cache=True, parallel=True)
+def add_sky(radiance, sample_id, weight, dirs, obj, horizon, zenith, unique):
+    """radiance[sample_id] += weight * sky(dir) for every ray that missed (obj < 0).
+
+    The sky blends horizon to zenith by the direction's clipped y. Parallel when
+    `unique` (each sample has at most one ray: the first bounce); otherwise in ray
+    order, like np.add.at, so that the sums do not depend on the thread count.
+    """
+    n = obj.shape[0]
+    if unique:
+        for i in numba.prange(n):
+            if obj[i] < 0:
+                _add_sky_one(radiance, sample_id[i], weight, i, dirs[i, 1], horizon, zenith)
+    else:
+        for i in range(n):
+            if obj[i] < 0:
+                _add_sky_one(radiance, sample_id[i], weight, i, dirs[i, 1], horizon, zenith)
+
+
+@numba.njit(cache=True, inline="always")
+def _add_sky_one(radiance, s, weight, i, y, horizon, zenith):
+    t = y
+    if t < 0.0:  # np.clip(y, 0, 1), NaN stays NaN
+        t = 0.0
+    elif t > 1.0:
+        t = 1.0
+    for c in range(3):
+        radiance[s, c] += weight[i, c] * ((1 - t) * horizon[c] + t * zenith[c])
+
+
+@numba.njit(cache=True, parallel=True)
+def add_hit_radiance(radiance, sample_id, weight, idx, obj, materials, ambient, s_rgb, vis,
+                     total, unique):
+    """radiance[sample_id] += weight * colour of each hit ray idx[i].
+
+    colour = emission + ambient * rgb * diffuse * ambient-coefficient, plus the sum over
+    its `total` light samples (rows i * total ...) of s_rgb * vis. Parallel when
+    `unique`, otherwise in ray order (see `add_sky`).
+    """
+    n = idx.shape[0]
+    if unique:
+        for i in numba.prange(n):
+            _add_hit_one(radiance, sample_id, weight, idx[i], obj, materials, ambient, s_rgb,
+                         vis, total, i)
+    else:
+        for i in range(n):
+            _add_hit_one(radiance, sample_id, weight, idx[i], obj, materials, ambient, s_rgb,
+                         vis, total, i)
+
+
+@numba.njit(cache=True, inline="always")
+def _add_hit_one(radiance, sample_id, weight, r, obj, materials, ambient, s_rgb, vis, total,
+                 i):
+    m = obj[r]
+    s = sample_id[r]
+    k = i * total
+    for c in range(3):
+        col = materials[m, 11 + c] + ambient[c] * materials[m, c] * materials[m, 3] \
+            * materials[m, 10]
+        if total > 0:
+            lsum = s_rgb[k, c] * vis[k, c]
+            for j in range(1, total):
+                lsum += s_rgb[k + j, c] * vis[k + j, c]
+            col = col + lsum
+        radiance[s, c] += weight[r, c] * col
+
+
+@numba.njit(cache=True, parallel=True)
+def first_hit_aovs(pixels, spp, obj, t, normal, materials, alpha, depth, normal_out, albedo,
+                   object_id):
+    """Per pixel of the band: alpha (fraction of its samples that hit) and, from its first
+    sample where that hit, depth, shading normal, object id and albedo (material rgb)."""
+    for j in numba.prange(pixels.shape[0]):
+        p = pixels[j]
+        s0 = j * spp
+        hits = 0
+        for s in range(spp):
+            if obj[s0 + s] >= 0:
+                hits += 1
+        alpha[p] = hits / spp
+        m = obj[s0]
+        if m >= 0:
+            depth[p] = t[s0]
+            object_id[p] = m
+            for c in range(3):
+                normal_out[p, c] = normal[s0, c]
+                albedo[p, c] = materials[m, c]

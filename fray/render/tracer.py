@@ -34,20 +34,22 @@ class Hits:
         return self.obj >= 0
 
 
+def _object_of_geom(scene: BuiltScene) -> np.ndarray:
+    """geomID -> object id, with -1 appended so that a miss (geom -1) maps to -1."""
+    return np.append(scene.mesh_objects, np.int32(-1)).astype(np.int32, copy=False)
+
+
 def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                 stats: TraceStats | None = None) -> Hits:
     n = len(origins)
     acc = scene.accelerator
     mh = acc.intersect(origins, dirs, tmax)
-    position, normal, geo, uv = acc.surface(mh, origins, dirs)
-    hit = mh.hit
-    obj = np.full(n, -1, dtype=np.int32)
-    t = np.full(n, np.inf)
+    t = np.empty(n)
+    position, normal, geo, uv = acc.surface(mh, origins, dirs, t=t)  # t: inf on a miss
+    obj = _object_of_geom(scene)[mh.geom]
     offset = np.full(n, acc.epsilon)
-    if np.any(hit):
-        obj[hit] = scene.mesh_objects[mh.geom[hit]]
-        t[hit] = np.einsum("ij,ij->i", position[hit] - origins[hit], dirs[hit])
-    t_limit = np.minimum(t, tmax)
+    if scene.implicits:
+        t_limit = np.minimum(t, tmax)
     for k, surf in enumerate(scene.implicits):
         tk = surf.intersect(origins, dirs, t_limit, stats)
         better = tk < t_limit
@@ -66,25 +68,56 @@ def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
     return Hits(t, obj, position, normal, geo, uv, offset)
 
 
+def _nearest(scene: BuiltScene, origins, dirs, tmax, stats):
+    """(t, obj, offset) of the closest hits: `closest_hit` without the surface data that
+    shadow rays never use (positions, normals, uv)."""
+    n = len(origins)
+    acc = scene.accelerator
+    mh = acc.intersect(origins, dirs, tmax)
+    t = acc.distances(mh, origins, dirs)
+    obj = _object_of_geom(scene)[mh.geom]
+    offset = np.full(n, acc.epsilon)
+    if scene.implicits:
+        t_limit = np.minimum(t, tmax)
+    for k, surf in enumerate(scene.implicits):
+        tk = surf.intersect(origins, dirs, t_limit, stats)
+        better = tk < t_limit
+        if not np.any(better):
+            continue
+        t[better] = tk[better]
+        t_limit[better] = tk[better]
+        obj[better] = scene.implicit_objects[k]
+        offset[better] = surf.offset
+    return t, obj, offset
+
+
 def shadow_transmittance(scene: BuiltScene, origins, dirs, tmax, stats=None, layers=4):
     """Fraction of light (rgb) that reaches along each shadow ray: 0 behind opaque objects,
     filtered by the colour of transparent ones (no caustics), up to `layers` of them."""
     n = len(origins)
-    result = np.ones((n, 3))
+    tmax = np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,))
     todo = np.nonzero(tmax > 0)[0]
+    mats = scene.materials
+    if not scene.implicits and not np.any(mats[:, 8] > 0):
+        # Only opaque meshes: visibility is Embree's any-hit query, 0 or 1.
+        result = np.zeros((n, 3))
+        if len(todo):
+            blocked = scene.accelerator.occluded(origins, dirs, tmax, rows=todo)
+            result[todo[~blocked]] = 1.0
+        return result
+    result = np.ones((n, 3))
     result[tmax <= 0] = 0.0
     o = origins[todo]
     d = dirs[todo]
-    left = np.asarray(tmax, dtype=np.float64)[todo]
-    mats = scene.materials
+    left = tmax[todo]
     for _ in range(layers):
         if len(todo) == 0:
             break
-        h = closest_hit(scene, o, d, left, stats)
-        blocked = h.hit
+        t, obj, offset = _nearest(scene, o, d, left, stats)
+        blocked = obj >= 0
         if not np.any(blocked):
             break
-        m = mats[h.obj[blocked]]
+        m = mats[obj[blocked]]
         trans = m[:, 8]
         filt = trans[:, None] * m[:, 0:3]
         idx = todo[blocked]
@@ -92,7 +125,7 @@ def shadow_transmittance(scene: BuiltScene, origins, dirs, tmax, stats=None, lay
         go_on = trans > 0
         # continue through transparent occluders only
         cont = np.nonzero(blocked)[0][go_on]
-        step = h.t[cont] + h.offset[cont]
+        step = t[cont] + offset[cont]
         o = o[cont] + step[:, None] * d[cont]
         left = left[cont] - step
         d = d[cont]

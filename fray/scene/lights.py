@@ -55,28 +55,43 @@ class RectLight:
     samples: int = 16
 
 
+def _point(p, what):
+    p = np.asarray(p, dtype=np.float64)
+    if p.shape != (3,) or not np.all(np.isfinite(p)):
+        raise ValueError(f"{what} must be 3 finite numbers, got {p.tolist()}")
+    return tuple(float(c) for c in p)
+
+
+def _intensity(v):
+    v = float(v)
+    if not (np.isfinite(v) and v >= 0):
+        raise ValueError(f"light intensity must be finite and non-negative, got {v}")
+    return v
+
+
 def point_light(position, color=(1, 1, 1), intensity=1.0):
-    return PointLight(tuple(map(float, position)), _rgb(color, "light colour"), float(intensity))
+    return PointLight(_point(position, "light position"), _rgb(color, "light colour"),
+                      _intensity(intensity))
 
 
 def directional_light(direction, color=(1, 1, 1), intensity=1.0):
-    d = np.asarray(direction, dtype=np.float64)
+    d = np.asarray(_point(direction, "light direction"))
     if np.linalg.norm(d) == 0:
         raise ValueError("directional light direction has zero length")
     return DirectionalLight(tuple(d / np.linalg.norm(d)), _rgb(color, "light colour"),
-                            float(intensity))
+                            _intensity(intensity))
 
 
 def sphere_light(center, radius, color=(1, 1, 1), intensity=1.0, samples=16):
-    if radius <= 0 or samples < 1:
+    if not (np.isfinite(radius) and radius > 0) or samples < 1:
         raise ValueError("sphere light needs radius > 0 and samples >= 1")
-    return SphereLight(tuple(map(float, center)), float(radius), _rgb(color, "light colour"),
-                       float(intensity), int(samples))
+    return SphereLight(_point(center, "light centre"), float(radius),
+                       _rgb(color, "light colour"), _intensity(intensity), int(samples))
 
 
 def rect_light(corner, edge1, edge2, color=(1, 1, 1), intensity=1.0, samples=16):
+    corner, edge1, edge2 = (_point(v, "rect light corner/edge") for v in (corner, edge1, edge2))
     if np.linalg.norm(np.cross(edge1, edge2)) == 0 or samples < 1:
         raise ValueError("rect light needs two non-parallel edges and samples >= 1")
-    return RectLight(tuple(map(float, corner)), tuple(map(float, edge1)),
-                     tuple(map(float, edge2)), _rgb(color, "light colour"), float(intensity),
+    return RectLight(corner, edge1, edge2, _rgb(color, "light colour"), _intensity(intensity),
                      int(samples))

@@ -1,0 +1,169 @@
+"""Constructive solid geometry on fields: min/max, and Rvachev's R-functions.
+
+fray's fields are negative inside, so union is min and intersection is max.
+Rvachev's R-functions are usually written for fields that are *positive*
+inside (Pasko et al.), where the R-conjunction is F1 + F2 - sqrt(F1² + F2²).
+Flipping the sign of both fields and of the result turns that conjunction into
+a union for negative-inside fields, which is the formula the paper gives:
+
+    r_union(F1, F2)        = F1 + F2 - sqrt(F1² + F2²)       (<= 0 iff min <= 0)
+    r_intersection(F1, F2) = F1 + F2 + sqrt(F1² + F2²)       (<= 0 iff max <= 0)
+
+and the R_alpha family, alpha in (-1, 1] (alpha = 0 above, alpha = 1 gives min/max):
+
+    r_union_alpha = (F1 + F2 - sqrt(F1² + F2² - 2 alpha F1 F2)) / (1 + alpha)
+
+Unlike min/max these are smooth away from F1 = F2 = 0, which blends build on.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fray import expr as fe
+
+from .field import Field, as_field, box_intersection, box_union, combine_lipschitz
+
+__all__ = ["union", "intersection", "difference", "complement", "r_union", "r_intersection",
+           "r_difference", "r_lipschitz_factor"]
+
+
+def _fields(fs, what):
+    if not fs:
+        raise ValueError(f"{what} needs at least one field")
+    return [as_field(f, f"each argument of {what}") for f in fs]
+
+
+def _names(fs):
+    return ", ".join(f.name for f in fs)
+
+
+def union(*fields) -> Field:
+    """Points inside any field: min(F1, F2, ...)."""
+    fs = _fields(fields, "union")
+    if len(fs) == 1:
+        return fs[0]
+
+    def f(x, y, z):
+        return fe.min(*(g(x, y, z) for g in fs))
+
+    return Field(f, box_union(g.bounds for g in fs), combine_lipschitz(fs),
+                 f"union({_names(fs)})")
+
+
+def intersection(*fields) -> Field:
+    """Points inside every field: max(F1, F2, ...)."""
+    fs = _fields(fields, "intersection")
+    if len(fs) == 1:
+        return fs[0]
+
+    def f(x, y, z):
+        return fe.max(*(g(x, y, z) for g in fs))
+
+    return Field(f, box_intersection(g.bounds for g in fs), combine_lipschitz(fs),
+                 f"intersection({_names(fs)})")
+
+
+def difference(a, *others) -> Field:
+    """Points inside `a` and outside every other field: max(A, -B, -C, ...)."""
+    fs = _fields((a, *others), "difference")
+    if len(fs) == 1:
+        return fs[0]
+    a, rest = fs[0], fs[1:]
+
+    def f(x, y, z):
+        return fe.max(a(x, y, z), *(-g(x, y, z) for g in rest))
+
+    return Field(f, a.bounds, combine_lipschitz(fs), f"difference({_names(fs)})")
+
+
+def complement(a) -> Field:
+    """Everything outside `a`: -A (unbounded, same Lipschitz bound)."""
+    a = as_field(a)
+
+    def f(x, y, z):
+        return -a(x, y, z)
+
+    return Field(f, None, a.lipschitz, f"complement({a.name})")
+
+
+def _check_alpha(alpha):
+    alpha = float(alpha)
+    if not -1.0 < alpha <= 1.0:
+        raise ValueError(f"the R-function parameter alpha must be in (-1, 1], got {alpha}")
+    return alpha
+
+
+_FACTORS: dict[float, float] = {}
+
+
+def r_lipschitz_factor(alpha=0.0) -> float:
+    """sup |dR/dF1| + |dR/dF2| of R_alpha: |grad R| <= factor * max(L1, L2).
+
+    The partial derivatives are homogeneous of degree 0, so the supremum is over
+    the unit circle of (F1, F2); it is smooth there and dense sampling finds it
+    to ~1e-9 (2 + sqrt 2 for alpha = 0, 1 for alpha = 1).  A 1e-6 margin covers that.
+    """
+    alpha = _check_alpha(alpha)
+    if alpha == 1.0:
+        return 1.0  # min / max
+    if alpha not in _FACTORS:
+        t = np.linspace(0.0, 2.0 * math.pi, 200_001)
+        a, b = np.cos(t), np.sin(t)
+        s = np.sqrt(a * a + b * b - 2.0 * alpha * a * b)  # >= sqrt(1 - alpha) > 0
+        d1 = (1.0 - (a - alpha * b) / s) / (1.0 + alpha)
+        d2 = (1.0 - (b - alpha * a) / s) / (1.0 + alpha)
+        _FACTORS[alpha] = float(np.max(np.abs(d1) + np.abs(d2))) * (1.0 + 1e-6)
+    return _FACTORS[alpha]
+
+
+def _r_root(a, b, alpha):
+    if alpha == 0.0:
+        return fe.sqrt(a * a + b * b)
+    # clamped: rounding may push the (mathematically non-negative) radicand below 0
+    return fe.sqrt(fe.max(a * a + b * b - (2.0 * alpha) * a * b, 0.0))
+
+
+def _r_scale(v, alpha):
+    return v if alpha == 0.0 else v * (1.0 / (1.0 + alpha))
+
+
+def r_union(f1, f2, alpha=0.0) -> Field:
+    """Rvachev union (F1 + F2 - sqrt(F1² + F2² - 2 alpha F1 F2)) / (1 + alpha), negative inside.
+
+    Its sign is exactly that of min(F1, F2), so the solid is the union; the
+    value is smooth except where both fields vanish.
+    """
+    alpha = _check_alpha(alpha)
+    a, b = as_field(f1), as_field(f2)
+
+    def f(x, y, z):
+        u, v = a(x, y, z), b(x, y, z)
+        return _r_scale(u + v - _r_root(u, v, alpha), alpha)
+
+    return Field(f, box_union([a.bounds, b.bounds]),
+                 combine_lipschitz([a, b], r_lipschitz_factor(alpha)),
+                 f"r_union({a.name}, {b.name})")
+
+
+def r_intersection(f1, f2, alpha=0.0) -> Field:
+    """Rvachev intersection (F1 + F2 + sqrt(F1² + F2² - 2 alpha F1 F2)) / (1 + alpha)."""
+    alpha = _check_alpha(alpha)
+    a, b = as_field(f1), as_field(f2)
+
+    def f(x, y, z):
+        u, v = a(x, y, z), b(x, y, z)
+        return _r_scale(u + v + _r_root(u, v, alpha), alpha)
+
+    return Field(f, box_intersection([a.bounds, b.bounds]),
+                 combine_lipschitz([a, b], r_lipschitz_factor(alpha)),
+                 f"r_intersection({a.name}, {b.name})")
+
+
+def r_difference(f1, f2, alpha=0.0) -> Field:
+    """Rvachev difference: the R-intersection of F1 with the complement of F2."""
+    a, b = as_field(f1), as_field(f2)
+    res = r_intersection(a, complement(b), alpha)
+    return Field(res.fn, a.bounds, res.lipschitz, f"r_difference({a.name}, {b.name})")

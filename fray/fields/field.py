@@ -1,0 +1,296 @@
+"""Field: a function (x, y, z) -> scalar, negative inside, plus what is known about it.
+
+The function stays an ordinary Python closure (the paper's style): calling a
+Field runs it on numbers, NumPy arrays or traced values alike.  What the
+renderer needs besides the function travels with it and is propagated by the
+combinators: a box known to contain the solid {F <= 0} (`bounds`) and a global
+Lipschitz bound (`lipschitz`; 1.0 for exact distances), so sphere tracing can
+take safe steps and the tracer can skip empty space.  Unknown is None, never a
+guess.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fray.expr import Expr, trace_scalar
+
+__all__ = ["Field", "as_field", "Bounds", "box_union", "box_intersection", "box_affine",
+           "combine_lipschitz"]
+
+Bounds = tuple[tuple[float, float, float], tuple[float, float, float]]
+
+_NAME_LIMIT = 120
+
+
+def _short(name: str) -> str:
+    """Names nest (`union(a, twist(b))`); cap them so deep recursion stays cheap."""
+    return name if len(name) <= _NAME_LIMIT else name[: _NAME_LIMIT - 3] + "..."
+
+
+def _check_bounds(bounds) -> Bounds | None:
+    if bounds is None:
+        return None
+    try:
+        lo, hi = bounds
+        lo = tuple(float(c) for c in lo)
+        hi = tuple(float(c) for c in hi)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"bounds must be ((x0, y0, z0), (x1, y1, z1)), got {bounds!r}") from None
+    if len(lo) != 3 or len(hi) != 3:
+        raise ValueError(f"bounds must have two 3-vectors, got {bounds!r}")
+    if not all(math.isfinite(c) for c in lo + hi) or any(
+            h < l for l, h in zip(lo, hi, strict=True)):
+        raise ValueError(f"bounds need finite corners with lo <= hi, got {bounds!r}")
+    return lo, hi
+
+
+def box_union(boxes) -> Bounds | None:
+    """Smallest box holding every box; None if any is unknown (an unbounded part)."""
+    boxes = list(boxes)
+    if not boxes or any(b is None for b in boxes):
+        return None
+    lo = tuple(min(b[0][i] for b in boxes) for i in range(3))
+    hi = tuple(max(b[1][i] for b in boxes) for i in range(3))
+    return lo, hi
+
+
+def box_intersection(boxes) -> Bounds | None:
+    """Common part of the known boxes (unknown ones do not restrict); None if none known.
+
+    An empty overlap (an empty solid) also gives None: the box is then unknown
+    rather than degenerate, and `derive_bounds` reports the emptiness.
+    """
+    known = [b for b in boxes if b is not None]
+    if not known:
+        return None
+    lo = tuple(max(b[0][i] for b in known) for i in range(3))
+    hi = tuple(min(b[1][i] for b in known) for i in range(3))
+    if any(h < l for l, h in zip(lo, hi, strict=True)):
+        return None
+    return lo, hi
+
+
+def box_affine(box: Bounds | None, matrix, offset=(0.0, 0.0, 0.0)) -> Bounds | None:
+    """Box around the image of `box` under p -> matrix @ p + offset (its 8 corners)."""
+    if box is None:
+        return None
+    m = np.asarray(matrix, dtype=np.float64)
+    lo, hi = np.asarray(box[0]), np.asarray(box[1])
+    corners = np.array([[(hi if (k >> i) & 1 else lo)[i] for i in range(3)] for k in range(8)])
+    img = corners @ m.T + np.asarray(offset, dtype=np.float64)
+    return tuple(img.min(axis=0).tolist()), tuple(img.max(axis=0).tolist())
+
+
+def combine_lipschitz(fields, factor=1.0):
+    """`factor` times the largest Lipschitz bound, or None if any is unknown."""
+    ls = [f.lipschitz for f in fields]
+    if any(v is None for v in ls):
+        return None
+    return factor * max(ls)
+
+
+def as_field(f, what="a field") -> Field:
+    """A Field from a Field or any callable of (x, y, z) (no bounds, unknown Lipschitz)."""
+    if isinstance(f, Field):
+        return f
+    if callable(f):
+        return Field(f)
+    raise TypeError(f"{what} must be a function of (x, y, z) or a Field, got {type(f).__name__}")
+
+
+class Field:
+    """An implicit field F(x, y, z), negative inside; immutable.
+
+    `bounds` is a box ((x0, y0, z0), (x1, y1, z1)) containing the whole solid
+    {F <= 0}, `lipschitz` a global bound on |grad F| (1.0 for exact distances),
+    each None when unknown.  Operators: `a | b` union, `a & b` intersection,
+    `a - b` difference, `-a` complement.
+    """
+
+    __slots__ = ("_fn", "_bounds", "_lipschitz", "_name", "_expr")
+
+    def __init__(self, fn, bounds=None, lipschitz=None, name=None):
+        if isinstance(fn, Field):
+            fn = fn._fn
+        if not callable(fn):
+            raise TypeError(f"a Field wraps a function of (x, y, z), got {type(fn).__name__}")
+        if lipschitz is not None:
+            lipschitz = float(lipschitz)
+            if not (lipschitz > 0.0 and math.isfinite(lipschitz)):
+                raise ValueError(f"lipschitz must be a positive number, got {lipschitz}")
+        if name is None:
+            name = getattr(fn, "__name__", None) or type(fn).__name__
+        set_ = object.__setattr__
+        set_(self, "_fn", fn)
+        set_(self, "_bounds", _check_bounds(bounds))
+        set_(self, "_lipschitz", lipschitz)
+        set_(self, "_name", _short(str(name)))
+        set_(self, "_expr", None)
+
+    def __setattr__(self, key, value):
+        raise AttributeError("a Field is immutable: use with_bounds(), with_lipschitz(), "
+                             "renamed() or the combinators to make a new one")
+
+    # -- the function ------------------------------------------------------------
+    def __call__(self, x, y=None, z=None):
+        """F at (x, y, z); also F(p) for a Vec, a 3-sequence or a (3, ...) array."""
+        if y is None and z is None:
+            x, y, z = x
+        return self._fn(x, y, z)
+
+    @property
+    def fn(self):
+        return self._fn
+
+    @property
+    def bounds(self) -> Bounds | None:
+        return self._bounds
+
+    @property
+    def lipschitz(self) -> float | None:
+        return self._lipschitz
+
+    @property
+    def name(self) -> str:
+        return self._name
+
+    @property
+    def expr(self) -> Expr:
+        """The traced DAG of F over the variables x, y, z (traced once, then cached)."""
+        if self._expr is None:
+            object.__setattr__(self, "_expr", trace_scalar(self._fn))
+        return self._expr
+
+    def __repr__(self):
+        return f"Field({self._name}, bounds={self._bounds}, lipschitz={self._lipschitz})"
+
+    # -- new fields with other metadata --------------------------------------------
+    def _copy(self, **kw):
+        f = Field(self._fn, kw.get("bounds", self._bounds),
+                  kw.get("lipschitz", self._lipschitz), kw.get("name", self._name))
+        object.__setattr__(f, "_expr", self._expr)
+        return f
+
+    def with_bounds(self, bounds) -> Field:
+        """The same field with a box known to contain its solid (None: unknown)."""
+        return self._copy(bounds=bounds)
+
+    def with_lipschitz(self, lipschitz) -> Field:
+        return self._copy(lipschitz=lipschitz)
+
+    def renamed(self, name: str) -> Field:
+        return self._copy(name=name)
+
+    def bounding_box(self, start=(-1e3, 1e3)) -> Bounds:
+        """`bounds` if known, else a box derived by interval arithmetic (may raise)."""
+        if self._bounds is not None:
+            return self._bounds
+        from .bounds import derive_bounds
+
+        return derive_bounds(self, start=start, name=self._name)
+
+    # -- CSG operators ---------------------------------------------------------------
+    def __or__(self, other):
+        from .csg import union
+
+        return union(self, other) if callable(other) else NotImplemented
+
+    def __ror__(self, other):
+        from .csg import union
+
+        return union(other, self) if callable(other) else NotImplemented
+
+    def __and__(self, other):
+        from .csg import intersection
+
+        return intersection(self, other) if callable(other) else NotImplemented
+
+    def __rand__(self, other):
+        from .csg import intersection
+
+        return intersection(other, self) if callable(other) else NotImplemented
+
+    def __sub__(self, other):
+        from .csg import difference
+
+        return difference(self, other) if callable(other) else NotImplemented
+
+    def __rsub__(self, other):
+        from .csg import difference
+
+        return difference(other, self) if callable(other) else NotImplemented
+
+    def __neg__(self):
+        from .csg import complement
+
+        return complement(self)
+
+    # -- deformations (see deform.py) ------------------------------------------------
+    def translate(self, v) -> Field:
+        from .deform import translate
+
+        return translate(self, v)
+
+    def rotate(self, axis, degrees) -> Field:
+        from .deform import rotate
+
+        return rotate(self, axis, degrees)
+
+    def scale(self, s) -> Field:
+        from .deform import scale
+
+        return scale(self, s)
+
+    def twist(self, rate, axis="y") -> Field:
+        from .deform import twist
+
+        return twist(self, rate, axis)
+
+    def bend(self, curvature) -> Field:
+        from .deform import bend
+
+        return bend(self, curvature)
+
+    def taper(self, rate, axis="y") -> Field:
+        from .deform import taper
+
+        return taper(self, rate, axis)
+
+    def elongate(self, h) -> Field:
+        from .deform import elongate
+
+        return elongate(self, h)
+
+    def repeat(self, period, count=None) -> Field:
+        from .deform import repeat
+
+        return repeat(self, period, count)
+
+    def shell(self, thickness) -> Field:
+        from .deform import shell
+
+        return shell(self, thickness)
+
+    def displace(self, g, amount=1.0) -> Field:
+        from .deform import displace
+
+        return displace(self, g, amount)
+
+    def offset(self, d) -> Field:
+        from .deform import offset
+
+        return offset(self, d)
+
+    def threshold(self, level, inverse=False) -> Field:
+        from .deform import threshold
+
+        return threshold(self, level, inverse)
+
+    def deform(self, forward_map, iterations=8) -> Field:
+        from .deform import deform
+
+        return deform(self, forward_map, iterations)

@@ -1,0 +1,82 @@
+"""The paper's screw (Fig. 4) and blend (Fig. 5) against a brute-force reference march.
+
+The reference walks every ray in tiny fixed steps (no intervals, no step control),
+brackets the first sign change and bisects it; where it disagrees with the tracer on
+hit/miss it is rerun ten times finer on those rays, so thin grazing hits are judged
+by a denser reference, never by the tracer itself.
+"""
+
+import numpy as np
+import pytest
+
+from fray.expr import trace_scalar
+from fray.expr.kernels import eval_points
+from fray.render.implicit import ImplicitSurface, TraceStats
+from fray.scene.loader import load_scene
+
+W, H = 320, 240
+
+
+def _primary_rays(scene):
+    eye, r, u, f = scene.camera.basis()
+    th = np.tan(np.radians(scene.camera.fov) / 2)
+    xs = ((np.arange(W) + 0.5) / W * 2 - 1) * th * W / H
+    ys = (1 - (np.arange(H) + 0.5) / H * 2) * th
+    d = f + xs[None, :, None] * r + ys[:, None, None] * u
+    d = d.reshape(-1, 3)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    return np.broadcast_to(eye, d.shape).copy(), d
+
+
+def _brute(surface, o, d, step):
+    """First root along each ray by fixed steps of `step`, then 60 bisections."""
+    from fray.render.implicit_kernels import clip_to_box
+
+    n = len(o)
+    t0, t1 = np.empty(n), np.empty(n)
+    clip_to_box(o, d, surface.lo, surface.hi, np.zeros(n), np.full(n, np.inf), t0, t1)
+    lo, hi = np.full(n, np.nan), np.full(n, np.nan)  # bracket of the first sign change
+    live = np.nonzero(t1 > t0)[0]
+    ta = t0[live].copy()
+    fa = surface.value(o[live] + ta[:, None] * d[live])
+    while len(live):
+        tb = np.minimum(ta + step, t1[live])
+        fb = surface.value(o[live] + tb[:, None] * d[live])
+        cross = ((fa <= 0) != (fb <= 0)) & np.isfinite(fa) & np.isfinite(fb)
+        lo[live[cross]], hi[live[cross]] = ta[cross], tb[cross]
+        keep = ~cross & (tb < t1[live])
+        live, ta, fa = live[keep], tb[keep], fb[keep]
+    k = np.nonzero(np.isfinite(lo))[0]
+    a, b = lo[k], hi[k]
+    inside_a = surface.value(o[k] + a[:, None] * d[k]) <= 0
+    for _ in range(60):  # all bracketed rays at once
+        m = 0.5 * (a + b)
+        same = (surface.value(o[k] + m[:, None] * d[k]) <= 0) == inside_a
+        a, b = np.where(same, m, a), np.where(same, b, m)
+    t_hit = np.full(n, np.inf)
+    t_hit[k] = a
+    return t_hit
+
+
+@pytest.mark.parametrize("name", ["screw", "blend"])
+def test_paper_field_matches_brute_force(name):
+    scene, _ = load_scene(name)
+    field = scene.objects[0].shape.field
+    surf = ImplicitSurface(trace_scalar(field), (-3.0, -3.0, -3.0), (3.0, 3.0, 3.0), name)
+    o, d = _primary_rays(scene)
+    stats = TraceStats()
+    t = surf.intersect(o, d, np.inf, stats)
+    ref = _brute(surf, o, d, step=4e-3)
+    with np.errstate(invalid="ignore"):  # inf - inf where both miss
+        differ = (np.isfinite(t) != np.isfinite(ref)) | (np.abs(t - ref) > 1e-3)
+    if differ.any():  # judge disagreements by a reference ten times denser
+        ref[differ] = _brute(surf, o[differ], d[differ], step=4e-4)
+    assert stats.step_limit == 0
+    assert np.array_equal(np.isfinite(t), np.isfinite(ref)), \
+        f"{np.count_nonzero(np.isfinite(t) != np.isfinite(ref))} pixels disagree on hit/miss"
+    both = np.isfinite(t)
+    assert both.mean() > 0.1  # the object covers the frame
+    assert np.max(np.abs(t[both] - ref[both])) < 1e-3
+    # the depth is a root: |F| tiny at the reported points
+    p = o[both] + t[both, None] * d[both]
+    assert np.max(np.abs(eval_points(surf.value_tape, p.T)[0])) < 1e-3
