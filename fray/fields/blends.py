@@ -116,7 +116,7 @@ def _bumped(kind, base, a, b, a0, a1, a2, sign, gaussian):
         return base(x, y, z) + (sign * a0) * bump
 
     slope = _GAUSS_SLOPE if gaussian else _BUMP_SLOPE
-    bounds = box_intersection([a.bounds, b.bounds]) if sign > 0 and a0 >= 0 else None
+    bounds = (lambda: box_intersection([a.bounds, b.bounds])) if sign > 0 and a0 >= 0 else None
     return Field(f, bounds, _bump_lipschitz(a, b, a0, a1, a2, slope),
                  f"{kind}({a.name}, {b.name}, {a0:g})")
 
@@ -137,7 +137,7 @@ def bump_difference(f1, f2, a0, a1=1.0, a2=1.0) -> Field:
     """F1 minus F2 with a rounded rim: bump_intersection(F1, -F2)."""
     a, b = as_field(f1), as_field(f2)
     res = bump_intersection(a, -b, a0, a1, a2)
-    return Field(res.fn, a.bounds if float(a0) >= 0 else None, res.lipschitz,
+    return Field(res.fn, (lambda: a.bounds) if float(a0) >= 0 else None, res.lipschitz,
                  f"bump_difference({a.name}, {b.name}, {float(a0):g})")
 
 
@@ -157,7 +157,7 @@ def gauss_difference(f1, f2, a0, a1=1.0, a2=1.0) -> Field:
     """F1 minus F2 with a Gaussian-rounded rim: gauss_intersection(F1, -F2)."""
     a, b = as_field(f1), as_field(f2)
     res = gauss_intersection(a, -b, a0, a1, a2)
-    return Field(res.fn, a.bounds if float(a0) >= 0 else None, res.lipschitz,
+    return Field(res.fn, (lambda: a.bounds) if float(a0) >= 0 else None, res.lipschitz,
                  f"gauss_difference({a.name}, {b.name}, {float(a0):g})")
 
 
@@ -182,7 +182,8 @@ def _smooth(kind, smin, f1, f2, k, mode):
     else:
         def f(x, y, z):
             return -smin(-a(x, y, z), -(sb * b(x, y, z)), k)
-        bounds = a.bounds if mode == "difference" else box_intersection([a.bounds, b.bounds])
+        bounds = (lambda: a.bounds) if mode == "difference" else (
+            lambda: box_intersection([a.bounds, b.bounds]))
     lip = None if a.lipschitz is None or b.lipschitz is None else max(a.lipschitz, b.lipschitz)
     return Field(f, bounds, lip, f"{kind}({a.name}, {b.name}, {k:g})")
 

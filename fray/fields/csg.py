@@ -49,7 +49,7 @@ def union(*fields) -> Field:
     def f(x, y, z):
         return fe.min(*(g(x, y, z) for g in fs))
 
-    return Field(f, box_union(g.bounds for g in fs), combine_lipschitz(fs),
+    return Field(f, lambda: box_union(g.bounds for g in fs), combine_lipschitz(fs),
                  f"union({_names(fs)})")
 
 
@@ -62,7 +62,7 @@ def intersection(*fields) -> Field:
     def f(x, y, z):
         return fe.max(*(g(x, y, z) for g in fs))
 
-    return Field(f, box_intersection(g.bounds for g in fs), combine_lipschitz(fs),
+    return Field(f, lambda: box_intersection(g.bounds for g in fs), combine_lipschitz(fs),
                  f"intersection({_names(fs)})")
 
 
@@ -76,7 +76,8 @@ def difference(a, *others) -> Field:
     def f(x, y, z):
         return fe.max(a(x, y, z), *(-g(x, y, z) for g in rest))
 
-    return Field(f, a.bounds, combine_lipschitz(fs), f"difference({_names(fs)})")
+    return Field(f, lambda: a.bounds, combine_lipschitz(fs),
+                 f"difference({_names(fs)})")
 
 
 def complement(a) -> Field:
@@ -143,7 +144,7 @@ def r_union(f1, f2, alpha=0.0) -> Field:
         u, v = a(x, y, z), b(x, y, z)
         return _r_scale(u + v - _r_root(u, v, alpha), alpha)
 
-    return Field(f, box_union([a.bounds, b.bounds]),
+    return Field(f, lambda: box_union([a.bounds, b.bounds]),
                  combine_lipschitz([a, b], r_lipschitz_factor(alpha)),
                  f"r_union({a.name}, {b.name})")
 
@@ -157,7 +158,7 @@ def r_intersection(f1, f2, alpha=0.0) -> Field:
         u, v = a(x, y, z), b(x, y, z)
         return _r_scale(u + v + _r_root(u, v, alpha), alpha)
 
-    return Field(f, box_intersection([a.bounds, b.bounds]),
+    return Field(f, lambda: box_intersection([a.bounds, b.bounds]),
                  combine_lipschitz([a, b], r_lipschitz_factor(alpha)),
                  f"r_intersection({a.name}, {b.name})")
 
@@ -166,4 +167,4 @@ def r_difference(f1, f2, alpha=0.0) -> Field:
     """Rvachev difference: the R-intersection of F1 with the complement of F2."""
     a, b = as_field(f1), as_field(f2)
     res = r_intersection(a, complement(b), alpha)
-    return Field(res.fn, a.bounds, res.lipschitz, f"r_difference({a.name}, {b.name})")
+    return Field(res.fn, lambda: a.bounds, res.lipschitz, f"r_difference({a.name}, {b.name})")

@@ -31,7 +31,7 @@ __all__ = ["translate", "rotate", "rotation_matrix", "scale", "twist", "torsion"
 
 
 def _axis_index(axis) -> int:
-    if axis in _AXES:
+    if isinstance(axis, str) and axis in _AXES:
         return _AXES[axis]
     raise ValueError(f"axis must be 'x', 'y' or 'z', got {axis!r}")
 
@@ -55,7 +55,7 @@ def translate(f, v) -> Field:
     def g(x, y, z):
         return f(x - v[0], y - v[1], z - v[2])
 
-    return Field(g, box_affine(f.bounds, np.eye(3), v), f.lipschitz, f"{f.name}.translate")
+    return Field(g, lambda: box_affine(f.bounds, np.eye(3), v), f.lipschitz, f"{f.name}.translate")
 
 
 def rotation_matrix(axis, degrees) -> np.ndarray:
@@ -77,7 +77,7 @@ def rotate(f, axis, degrees) -> Field:
     def g(x, y, z):
         return f(*_matvec(inv, (x, y, z)))
 
-    return Field(g, box_affine(f.bounds, m), f.lipschitz, f"{f.name}.rotate")
+    return Field(g, lambda: box_affine(f.bounds, m), f.lipschitz, f"{f.name}.rotate")
 
 
 def scale(f, s) -> Field:
@@ -96,7 +96,7 @@ def scale(f, s) -> Field:
     def g(x, y, z):
         return f(x * inv[0], y * inv[1], z * inv[2]) * k
 
-    return Field(g, box_affine(f.bounds, np.diag(sv)), f.lipschitz, f"{f.name}.scale")
+    return Field(g, lambda: box_affine(f.bounds, np.diag(sv)), f.lipschitz, f"{f.name}.scale")
 
 
 def _pair(i):
@@ -132,7 +132,7 @@ def twist(f, rate, axis="y") -> Field:
         u[b] = q[a] * s + q[b] * c
         return u
 
-    return Field(g, image_bounds(forward, f.bounds), None, f"{f.name}.twist({p:g})")
+    return Field(g, lambda: image_bounds(forward, f.bounds), None, f"{f.name}.twist({p:g})")
 
 
 def torsion(p, f) -> Field:
@@ -159,7 +159,7 @@ def bend(f, curvature) -> Field:
         r, th = big - sg * y, x * (1.0 / big)
         return r * fe.sin(th), sg * (big - r * fe.cos(th)), z
 
-    return Field(g, image_bounds(forward, f.bounds), None, f"{f.name}.bend({k:g})")
+    return Field(g, lambda: image_bounds(forward, f.bounds), None, f"{f.name}.bend({k:g})")
 
 
 def taper(f, rate, axis="y") -> Field:
@@ -179,7 +179,7 @@ def taper(f, rate, axis="y") -> Field:
         s = 1.0 + k * q[i]
         return [c if j == i else c * s for j, c in enumerate(q)]
 
-    return Field(g, image_bounds(forward, f.bounds), None, f"{f.name}.taper({k:g})")
+    return Field(g, lambda: image_bounds(forward, f.bounds), None, f"{f.name}.taper({k:g})")
 
 
 def elongate(f, h) -> Field:
@@ -195,10 +195,12 @@ def elongate(f, h) -> Field:
         return f(*(c - fe.clamp(c, -hi, hi) if hi > 0.0 else c
                    for c, hi in zip((x, y, z), hv, strict=True)))
 
-    b = None
-    if f.bounds is not None:
-        b = (tuple(np.asarray(f.bounds[0]) - hv), tuple(np.asarray(f.bounds[1]) + hv))
-    return Field(g, b, f.lipschitz, f"{f.name}.elongate")
+    def bounds():
+        fb = f.bounds
+        return None if fb is None else (tuple(np.asarray(fb[0]) - hv),
+                                        tuple(np.asarray(fb[1]) + hv))
+
+    return Field(g, bounds, f.lipschitz, f"{f.name}.elongate")
 
 
 def repeat(f, period, count=None) -> Field:
@@ -235,7 +237,7 @@ def repeat(f, period, count=None) -> Field:
         return fe.min(*(f(*q) for q in itertools.product(*per_axis)))
 
     bounds, lip = None, None
-    fb = f.bounds
+    fb = f.bounds if (f.lipschitz is not None or n is not None) else None
     if fb is not None:
         lo, hi = np.asarray(fb[0]), np.asarray(fb[1])
         rep = c > 0.0
@@ -280,7 +282,8 @@ def offset(f, d) -> Field:
     def g(x, y, z):
         return f(x, y, z) - d
 
-    return Field(g, f.bounds if d <= 0.0 else None, f.lipschitz, f"{f.name}.offset({d:g})")
+    return Field(g, (lambda: f.bounds) if d <= 0.0 else None, f.lipschitz,
+                 f"{f.name}.offset({d:g})")
 
 
 def threshold(f, level, inverse=False) -> Field:
@@ -298,7 +301,7 @@ def threshold(f, level, inverse=False) -> Field:
     else:
         def g(x, y, z):
             return f(x, y, z) - lv
-        b = f.bounds if lv <= 0.0 else None
+        b = (lambda: f.bounds) if lv <= 0.0 else None
     return Field(g, b, f.lipschitz, f"{f.name}.threshold({lv:g})")
 
 
@@ -360,4 +363,4 @@ def deform(f, forward_map, iterations=8) -> Field:
     def g(x, y, z):
         return f(*inverse(x, y, z))
 
-    return Field(g, image_bounds(forward_map, f.bounds), None, f"{f.name}.deform")
+    return Field(g, lambda: image_bounds(forward_map, f.bounds), None, f"{f.name}.deform")

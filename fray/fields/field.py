@@ -23,6 +23,7 @@ __all__ = ["Field", "as_field", "Bounds", "box_union", "box_intersection", "box_
 Bounds = tuple[tuple[float, float, float], tuple[float, float, float]]
 
 _NAME_LIMIT = 120
+_UNSET = object()
 
 
 def _short(name: str) -> str:
@@ -106,12 +107,14 @@ class Field:
     """An implicit field F(x, y, z), negative inside; immutable.
 
     `bounds` is a box ((x0, y0, z0), (x1, y1, z1)) containing the whole solid
-    {F <= 0}, `lipschitz` a global bound on |grad F| (1.0 for exact distances),
-    each None when unknown.  Operators: `a | b` union, `a & b` intersection,
-    `a - b` difference, `-a` complement.
+    {F <= 0}, or a function of no arguments computing it on first use (the
+    combinators pass those, so building a big scene stays cheap); `lipschitz`
+    a global bound on |grad F| (1.0 for exact distances); each None when
+    unknown.  Wrapping a Field takes only its function.  Operators: `a | b`
+    union, `a & b` intersection, `a - b` difference, `-a` complement.
     """
 
-    __slots__ = ("_fn", "_bounds", "_lipschitz", "_name", "_expr")
+    __slots__ = ("_fn", "_bounds", "_bounds_fn", "_lipschitz", "_name", "_expr")
 
     def __init__(self, fn, bounds=None, lipschitz=None, name=None):
         if isinstance(fn, Field):
@@ -126,7 +129,9 @@ class Field:
             name = getattr(fn, "__name__", None) or type(fn).__name__
         set_ = object.__setattr__
         set_(self, "_fn", fn)
-        set_(self, "_bounds", _check_bounds(bounds))
+        lazy = callable(bounds)
+        set_(self, "_bounds", _UNSET if lazy else _check_bounds(bounds))
+        set_(self, "_bounds_fn", bounds if lazy else None)
         set_(self, "_lipschitz", lipschitz)
         set_(self, "_name", _short(str(name)))
         set_(self, "_expr", None)
@@ -148,6 +153,9 @@ class Field:
 
     @property
     def bounds(self) -> Bounds | None:
+        if self._bounds is _UNSET:
+            object.__setattr__(self, "_bounds", _check_bounds(self._bounds_fn()))
+            object.__setattr__(self, "_bounds_fn", None)
         return self._bounds
 
     @property
@@ -166,11 +174,12 @@ class Field:
         return self._expr
 
     def __repr__(self):
-        return f"Field({self._name}, bounds={self._bounds}, lipschitz={self._lipschitz})"
+        return f"Field({self._name}, bounds={self.bounds}, lipschitz={self._lipschitz})"
 
     # -- new fields with other metadata --------------------------------------------
     def _copy(self, **kw):
-        f = Field(self._fn, kw.get("bounds", self._bounds),
+        own = self._bounds_fn if self._bounds is _UNSET else self._bounds
+        f = Field(self._fn, kw.get("bounds", own),
                   kw.get("lipschitz", self._lipschitz), kw.get("name", self._name))
         object.__setattr__(f, "_expr", self._expr)
         return f
@@ -187,8 +196,8 @@ class Field:
 
     def bounding_box(self, start=(-1e3, 1e3)) -> Bounds:
         """`bounds` if known, else a box derived by interval arithmetic (may raise)."""
-        if self._bounds is not None:
-            return self._bounds
+        if self.bounds is not None:
+            return self.bounds
         from .bounds import derive_bounds
 
         return derive_bounds(self, start=start, name=self._name)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from embreex import rtcore_scene
 from embreex.mesh_construction import TriangleMesh
-from numba import njit, prange
+from numba import njit
 
 from fray.geometry.mesh import Mesh
 
@@ -104,16 +104,16 @@ def _refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz, u, v):  # pragma: no c
     return bu, bv
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, nogil=True)
 def _surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_offset,
-                    pos, ns, ng, tex, t):  # pragma: no cover - compiled
-    """Float64 hit point, normals, uv and distance t = (P - o) . d of each ray in one pass.
+                    a, b, pos, ns, ng, tex, t):  # pragma: no cover - compiled
+    """Float64 hit point, normals, uv and distance t = (P - o) . d of rays a..b, one pass.
 
     ``vertices`` rows are (x, y, z, nx, ny, nz, u, v): one 64-byte line per vertex, as
-    nearly every ray hits a different triangle and the gathers are what this waits for.
+    nearly every ray hits a different triangle. nogil: the pool runs it chunk by chunk,
+    right after Embree has answered for the chunk.
     """
-    n = geom.shape[0]
-    for i in prange(n):
+    for i in range(a, b):
         g = geom[i]
         if g < 0:
             for k in range(3):
@@ -166,11 +166,11 @@ def _surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face
         tex[i, 1] = bw * vertices[i0, 7] + bu * vertices[i1, 7] + bv * vertices[i2, 7]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, nogil=True)
 def _distance_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_offset,
-                     t):  # pragma: no cover - compiled
+                     a, b, t):  # pragma: no cover - compiled
     """Only the float64 distance of `_surface_kernel` (bit-identical), for shadow rays."""
-    for i in prange(geom.shape[0]):
+    for i in range(a, b):
         g = geom[i]
         if g < 0:
             t[i] = np.inf
@@ -410,22 +410,48 @@ class MeshAccelerator:
         directions miss. With ``rows`` (indices), only those rays are traced and the
         result has one entry per row.
         """
+        return self._intersect(origins, directions, tmax, rows, None)
+
+    def intersect_surface(self, origins, directions, tmax=np.inf):
+        """`intersect` and `surface` in one go: (hits, position, shading normal, geometric
+        normal, uv, t64), t64 being the float64 `distances`.
+
+        Each chunk of rays is refined in float64 by the thread that traced it, as soon
+        as Embree answers, while its rays and hits are still in that core's cache.
+        """
+        o, d = _rays(origins, directions)
+        n = o.shape[0]
+        out = (np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2)),
+               np.empty(n))
+        hits = self._intersect(o, d, tmax, None, out)
+        return (hits, *out)
+
+    def _intersect(self, origins, directions, tmax, rows, surface):
         n, chunk = self._prepare(origins, directions, tmax, rows)
         if not n or self._scene is None:
-            return MeshHits(np.full(n, np.inf), np.full(n, -1, dtype=np.int32),
+            hits = MeshHits(np.full(n, np.inf), np.full(n, -1, dtype=np.int32),
                             np.full(n, -1, dtype=np.int32), np.zeros(n), np.zeros(n))
+            if surface is not None and n:
+                self._surface_chunks(hits, *_rays(origins, directions), *surface)
+            return hits
         t = np.empty(n)
         geom = np.empty(n, dtype=np.int32)
         prim = np.empty(n, dtype=np.int32)
         u = np.empty(n)
         v = np.empty(n)
         scene = self._scene
+        if surface is not None:
+            o, d = _rays(origins, directions)
+            pos, ns, ng, tex, t64 = surface
 
         def work(a: int, b: int) -> None:
             o32, d32, t32 = chunk(a, b)
             r = scene.run(o32, d32, dists=t32, output=1)
             _store_hits_kernel(r["geomID"], r["primID"], r["tfar"], r["u"], r["v"], a,
                                geom, prim, t, u, v)
+            if surface is not None:
+                _surface_kernel(geom, prim, u, v, o, d, self._vdata, self._faces,
+                                self._face_offset, a, b, pos, ns, ng, tex, t64)
 
         self._map(work, n)
         return MeshHits(t, geom, prim, u, v)
@@ -479,16 +505,18 @@ class MeshAccelerator:
             t = np.empty(n)
         elif t.shape != (n,) or t.dtype != np.float64:
             raise ValueError(f"t must be a float64 array of shape ({n},)")
-        if n == 0:
-            return pos, ns, ng, tex
-        _surface_kernel(
-            geom, np.ascontiguousarray(hits.prim, dtype=np.int32),
-            np.ascontiguousarray(hits.u, dtype=np.float64),
-            np.ascontiguousarray(hits.v, dtype=np.float64),
-            np.ascontiguousarray(o), np.ascontiguousarray(d),
-            self._vdata, self._faces, self._face_offset, pos, ns, ng, tex, t,
-        )
+        if n:
+            self._surface_chunks(hits, o, d, pos, ns, ng, tex, t, geom)
         return pos, ns, ng, tex
+
+    def _surface_chunks(self, hits, o, d, pos, ns, ng, tex, t, geom=None):
+        geom = np.ascontiguousarray(hits.geom, dtype=np.int32) if geom is None else geom
+        prim = np.ascontiguousarray(hits.prim, dtype=np.int32)
+        u = np.ascontiguousarray(hits.u, dtype=np.float64)
+        v = np.ascontiguousarray(hits.v, dtype=np.float64)
+        self._map(lambda a, b: _surface_kernel(geom, prim, u, v, o, d, self._vdata, self._faces,
+                                               self._face_offset, a, b, pos, ns, ng, tex, t),
+                  len(geom))
 
     def distances(self, hits: MeshHits, origins, directions) -> np.ndarray:
         """Float64 distance (P - o) . d of each hit's `surface` position P; inf for misses.
@@ -499,11 +527,10 @@ class MeshAccelerator:
         n, geom, o, d = self._check_hits(hits, origins, directions)
         t = np.empty(n)
         if n:
-            _distance_kernel(
-                geom, np.ascontiguousarray(hits.prim, dtype=np.int32),
-                np.ascontiguousarray(hits.u, dtype=np.float64),
-                np.ascontiguousarray(hits.v, dtype=np.float64),
-                np.ascontiguousarray(o), np.ascontiguousarray(d),
-                self._vdata, self._faces, self._face_offset, t,
-            )
+            prim = np.ascontiguousarray(hits.prim, dtype=np.int32)
+            u = np.ascontiguousarray(hits.u, dtype=np.float64)
+            v = np.ascontiguousarray(hits.v, dtype=np.float64)
+            self._map(lambda a, b: _distance_kernel(geom, prim, u, v, o, d, self._vdata,
+                                                    self._faces, self._face_offset, a, b, t),
+                      n)
         return t

@@ -57,9 +57,9 @@ def _shade_band(built, scene, pixels, width, height, spp, seed, stats):
     eye, right, up, fwd = scene.camera.basis()
     tan_half = np.tan(np.radians(scene.camera.fov) / 2)
     n = len(pixels) * spp
-    origins = np.empty((n, 3))
+    origins = np.broadcast_to(np.asarray(eye, dtype=np.float64), (n, 3))  # read-only view
     dirs = np.empty((n, 3))
-    camera_rays(eye, right, up, fwd, tan_half, width, height, pixels, spp, seed, origins, dirs)
+    camera_rays(right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs)
     radiance = np.zeros((n, 3))
     weight = np.broadcast_to(np.ones(3), (n, 3))  # w * x == x: the first bounce's weight
     sample_id = np.arange(n)

@@ -22,9 +22,10 @@ DIM_STRIDE = 4096
 
 
 @numba.njit(cache=True, parallel=True)
-def camera_rays(eye, right, up, fwd, tan_half, width, height, pixels, spp, seed,
-                origins, dirs):
-    """Rays through pixels (row-major index) with `spp` jittered samples each (none at spp=1)."""
+def camera_rays(right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs):
+    """Unit directions through pixels (row-major index) with `spp` jittered samples each
+    (none at spp=1). All start at the eye, which the caller broadcasts rather than
+    storing n copies."""
     n = pixels.shape[0]
     aspect = width / height
     for i in numba.prange(n * spp):
@@ -44,9 +45,6 @@ def camera_rays(eye, right, up, fwd, tan_half, width, height, pixels, spp, seed,
         dy = fwd[1] + sx * right[1] + sy * up[1]
         dz = fwd[2] + sx * right[2] + sy * up[2]
         inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-        origins[i, 0] = eye[0]
-        origins[i, 1] = eye[1]
-        origins[i, 2] = eye[2]
         dirs[i, 0] = dx * inv
         dirs[i, 1] = dy * inv
         dirs[i, 2] = dz * inv

@@ -43,9 +43,8 @@ def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                 stats: TraceStats | None = None) -> Hits:
     n = len(origins)
     acc = scene.accelerator
-    mh = acc.intersect(origins, dirs, tmax)
-    t = np.empty(n)
-    position, normal, geo, uv = acc.surface(mh, origins, dirs, t=t)  # t: inf on a miss
+    # t: float64 distance, inf on a miss
+    mh, position, normal, geo, uv, t = acc.intersect_surface(origins, dirs, tmax)
     obj = _object_of_geom(scene)[mh.geom]
     offset = np.full(n, acc.epsilon)
     if scene.implicits:

@@ -117,7 +117,8 @@ def _well_conditioned(fn, P, want):
     for _ in range(3):
         moved = _numpy(fn, P * (1.0 + 1e-12 * rng.standard_normal(P.shape)))
         same = (np.isnan(moved) & np.isnan(want)) | (moved == want)
-        ok &= same | (np.abs(moved - want) <= 1e-10 * (1.0 + np.abs(want)))
+        with np.errstate(invalid="ignore"):  # inf - inf
+            ok &= same | (np.abs(moved - want) <= 1e-10 * (1.0 + np.abs(want)))
     return ok
 
 

@@ -1,7 +1,6 @@
 """ImplicitSurface.intersect against closed-form ray distances (fields negative inside)."""
 
 import numpy as np
-import pytest
 
 import fray
 from fray.expr import trace_scalar
