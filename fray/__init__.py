@@ -10,6 +10,10 @@ _os.environ.setdefault(
     ),
 )
 
+# numba's OpenMP threads spin-wait by default: each small parallel call then costs
+# milliseconds on a loaded machine (measured 7 ms vs 0.01 ms passive).
+_os.environ.setdefault("OMP_WAIT_POLICY", "passive")
+
 __version__ = "0.1.0"
 
 from .expr import (  # noqa: E402  (the cache folder must be set before numba loads)

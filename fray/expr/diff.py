@@ -39,7 +39,8 @@ def _d(node: Expr, da: list, wrt: str):
     if op in ("sign", "floor", "lt", "le"):
         return zero
     if op == "sqrt":
-        return da[0] / (2.0 * node)
+        # 0 where sqrt(a) = 0: the kink of sqrt(max(q, 0)^2 ...) in box distances
+        return make("select", make("lt", 0.0, node), da[0] / (2.0 * node), 0.0)
     if op == "exp":
         return node * da[0]
     if op == "log":

@@ -1,10 +1,11 @@
 """Boxes from interval arithmetic: where the solid {F <= 0} can be, and where a map sends a box.
 
 A user should not have to say where a field's solid is.  Interval enclosures
-of F over cells prove cells empty (lower bound > 0); an octree of the cells
-that survive gives a box, and refining again inside that box tightens it until
-it stops shrinking.  Everything is batched through the numba interval
-interpreter, so a torus takes milliseconds.
+of F over cells prove cells empty (lower bound > 0) or full (upper bound < 0);
+an octree refines only the cells that may hold the boundary where they could
+still widen the box, so it reaches 1/256 of the solid's size with a few
+batched calls of the numba interval interpreter (milliseconds for a torus).
+A field whose solid reaches the search cube's faces gets a clear error.
 """
 
 from __future__ import annotations
@@ -167,7 +168,7 @@ def image_bounds(forward_map, box, divisions=8):
     tape = compile_tape(list(comps))
     lo, hi = np.asarray(box[0], dtype=np.float64), np.asarray(box[1], dtype=np.float64)
     n = int(divisions)
-    idx = np.stack(np.meshgrid(*([np.arange(n)] * 3), indexing="ij"), -1).reshape(-1, 3)
+    idx = _grid(n)
     h = (hi - lo) / n
     clo = lo + idx * h
     olo, ohi = eval_intervals(tape, clo.T, (clo + h).T)

@@ -37,33 +37,46 @@ def _fields(fs, what):
 
 
 def _names(fs):
-    return ", ".join(f.name for f in fs)
+    head = ", ".join(f.name for f in fs[:6])
+    return head if len(fs) <= 6 else f"{head}, ... {len(fs) - 6} more"
+
+
+def _flat(op, fs):
+    """Splice the parts of nested unions (intersections) into one variadic one.
+
+    `reduce(operator.or_, parts)` and recursive scenes build deep chains; flat,
+    they trace and bound without deep Python recursion.
+    """
+    out = []
+    for f in fs:
+        parts = f._parts
+        out.extend(parts[1] if parts is not None and parts[0] == op else (f,))
+    return out
+
+
+def _variadic(op, given):
+    fs = _flat(op, given)
+    reduce_, boxes = (fe.min, box_union) if op == "union" else (fe.max, box_intersection)
+
+    def f(x, y, z):
+        return reduce_(*(g(x, y, z) for g in fs))
+
+    res = Field(f, lambda: boxes(g.bounds for g in fs), combine_lipschitz(given),
+                f"{op}({_names(fs)})")
+    object.__setattr__(res, "_parts", (op, tuple(fs)))
+    return res
 
 
 def union(*fields) -> Field:
     """Points inside any field: min(F1, F2, ...)."""
     fs = _fields(fields, "union")
-    if len(fs) == 1:
-        return fs[0]
-
-    def f(x, y, z):
-        return fe.min(*(g(x, y, z) for g in fs))
-
-    return Field(f, lambda: box_union(g.bounds for g in fs), combine_lipschitz(fs),
-                 f"union({_names(fs)})")
+    return fs[0] if len(fs) == 1 else _variadic("union", fs)
 
 
 def intersection(*fields) -> Field:
     """Points inside every field: max(F1, F2, ...)."""
     fs = _fields(fields, "intersection")
-    if len(fs) == 1:
-        return fs[0]
-
-    def f(x, y, z):
-        return fe.max(*(g(x, y, z) for g in fs))
-
-    return Field(f, lambda: box_intersection(g.bounds for g in fs), combine_lipschitz(fs),
-                 f"intersection({_names(fs)})")
+    return fs[0] if len(fs) == 1 else _variadic("intersection", fs)
 
 
 def difference(a, *others) -> Field:

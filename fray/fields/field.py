@@ -114,7 +114,7 @@ class Field:
     union, `a & b` intersection, `a - b` difference, `-a` complement.
     """
 
-    __slots__ = ("_fn", "_bounds", "_bounds_fn", "_lipschitz", "_name", "_expr")
+    __slots__ = ("_fn", "_bounds", "_bounds_fn", "_lipschitz", "_name", "_expr", "_parts")
 
     def __init__(self, fn, bounds=None, lipschitz=None, name=None):
         if isinstance(fn, Field):
@@ -135,6 +135,7 @@ class Field:
         set_(self, "_lipschitz", lipschitz)
         set_(self, "_name", _short(str(name)))
         set_(self, "_expr", None)
+        set_(self, "_parts", None)  # (op, fields) of a variadic union/intersection
 
     def __setattr__(self, key, value):
         raise AttributeError("a Field is immutable: use with_bounds(), with_lipschitz(), "

@@ -11,13 +11,15 @@ tnear fixed at 0, so `MeshAccelerator`:
   starting on a surface would hit it again at t = 0.
 
 ``EmbreeScene.run`` traces on one thread and releases the GIL, so rays are split into
-contiguous chunks over a thread pool. Each ray is independent, so results do not
+contiguous chunks that the calling thread and a pool share (`MeshAccelerator.map`, which
+the renderer's nogil kernels use too). Each ray is independent, so results do not
 depend on the number of threads.
 """
 
 from __future__ import annotations
 
 import os
+import threading
 import weakref
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -33,7 +35,7 @@ __all__ = ["MeshAccelerator", "MeshHits"]
 
 # Below this many rays per chunk, the pool costs more than it saves.
 _MIN_CHUNK = 4096
-# Chunks per thread and batch: more balance the load, each costs a pool round trip.
+# Chunks per thread and Embree batch: more balance the load, each costs a pool round trip.
 _CHUNKS_PER_THREAD = 4
 _NO_ROWS = np.zeros(0, np.int64)
 
@@ -309,7 +311,8 @@ class MeshAccelerator:
             self._scene = scene
         self._pool = None
         if self._threads > 1:
-            self._pool = ThreadPoolExecutor(self._threads, thread_name_prefix="fray-embree")
+            # the calling thread takes chunks too (`map`), so it needs threads - 1 helpers
+            self._pool = ThreadPoolExecutor(self._threads - 1, thread_name_prefix="fray-embree")
             weakref.finalize(self, self._pool.shutdown, wait=False)
 
     # -- properties ------------------------------------------------------------------
@@ -385,22 +388,44 @@ class MeshAccelerator:
 
         return n, chunk
 
-    def _chunks(self, n: int) -> list[tuple[int, int]]:
-        """Contiguous chunks, a few per thread so that a thread given cheap rays (sky)
-        takes more chunks than one given expensive ones."""
+    def _chunks(self, n: int, per_thread: int) -> list[tuple[int, int]]:
         if self._threads == 1:
             return [(0, n)]
-        k = max(1, min(_CHUNKS_PER_THREAD * self._threads, n // _MIN_CHUNK))
+        k = max(1, min(per_thread * self._threads, n // _MIN_CHUNK))
         edges = np.linspace(0, n, k + 1).astype(np.int64)
         return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
 
-    def _map(self, work, n: int) -> None:
-        chunks = self._chunks(n)
+    def map(self, work, n: int, per_thread: int = _CHUNKS_PER_THREAD) -> None:
+        """Call ``work(a, b)`` over contiguous chunks covering range(n) on this
+        accelerator's threads: the caller and threads - 1 helpers take the next chunk as
+        they become free.
+
+        For nogil kernels that treat each item on their own, so that results do not
+        depend on the chunking. Several chunks per thread balance uneven work (Embree:
+        sky rays are cheap); one per thread suits work that is even.
+        """
+        chunks = self._chunks(n, per_thread)
         if len(chunks) == 1 or self._pool is None:
             for a, b in chunks:
                 work(a, b)
-        else:
-            for f in [self._pool.submit(work, a, b) for a, b in chunks]:
+            return
+        lock = threading.Lock()
+        taken = [0]
+
+        def drain() -> None:
+            while True:
+                with lock:
+                    k = taken[0]
+                    taken[0] += 1
+                if k >= len(chunks):
+                    return
+                work(*chunks[k])
+
+        helpers = [self._pool.submit(drain) for _ in range(min(self._threads, len(chunks)) - 1)]
+        try:
+            drain()
+        finally:
+            for f in helpers:  # even if ours failed: no helper may still be writing
                 f.result()
 
     def intersect(self, origins, directions, tmax=np.inf, rows=None) -> MeshHits:
@@ -453,7 +478,7 @@ class MeshAccelerator:
                 _surface_kernel(geom, prim, u, v, o, d, self._vdata, self._faces,
                                 self._face_offset, a, b, pos, ns, ng, tex, t64)
 
-        self._map(work, n)
+        self.map(work, n)
         return MeshHits(t, geom, prim, u, v)
 
     def occluded(self, origins, directions, tmax=np.inf, rows=None) -> np.ndarray:
@@ -470,7 +495,7 @@ class MeshAccelerator:
                 o32, d32, t32 = chunk(a, b)
                 out[a:b] = scene.run(o32, d32, dists=t32, query="OCCLUDED") == 0
 
-            self._map(work, n)
+            self.map(work, n)
         return out
 
     def _check_hits(self, hits: MeshHits, origins, directions):
@@ -514,7 +539,7 @@ class MeshAccelerator:
         prim = np.ascontiguousarray(hits.prim, dtype=np.int32)
         u = np.ascontiguousarray(hits.u, dtype=np.float64)
         v = np.ascontiguousarray(hits.v, dtype=np.float64)
-        self._map(lambda a, b: _surface_kernel(geom, prim, u, v, o, d, self._vdata, self._faces,
+        self.map(lambda a, b: _surface_kernel(geom, prim, u, v, o, d, self._vdata, self._faces,
                                                self._face_offset, a, b, pos, ns, ng, tex, t),
                   len(geom))
 
@@ -530,7 +555,7 @@ class MeshAccelerator:
             prim = np.ascontiguousarray(hits.prim, dtype=np.int32)
             u = np.ascontiguousarray(hits.u, dtype=np.float64)
             v = np.ascontiguousarray(hits.v, dtype=np.float64)
-            self._map(lambda a, b: _distance_kernel(geom, prim, u, v, o, d, self._vdata,
+            self.map(lambda a, b: _distance_kernel(geom, prim, u, v, o, d, self._vdata,
                                                     self._faces, self._face_offset, a, b, t),
                       n)
         return t

@@ -48,18 +48,33 @@ def _check_size(width, height, spp):
         raise ValueError(f"image of {width}x{height} pixels is too large (max 64 Mpixels)")
 
 
+def _chunked(acc, kernel, n, *args):
+    """kernel(a, b, *args) over chunks of range(n) on the accelerator's threads: for the
+    kernels that write each item's own outputs."""
+    acc.map(lambda a, b: kernel(a, b, *args), n, 1)
+
+
+def _in_order(acc, kernel, n, *args):
+    """kernel(0, n, *args) in one call: for sums where items may share a target."""
+    kernel(0, n, *args)
+
+
 def _shade_band(built, scene, pixels, width, height, spp, seed, stats):
     """Radiance of each sample of `pixels` (n*spp, 3) and the first-hit AOVs.
 
-    Each pass reads the batch's ray arrays in place through index arrays (no per-hit
-    copies); the first bounce has one ray per sample, so its sums run in parallel.
+    The kernels read the batch's ray arrays in place through index arrays (no per-hit
+    copies) and run in chunks on the accelerator's threads. Sums are chunked on the
+    first bounce only, which has one ray per sample; later bounces (a reflected and a
+    refracted ray may share a sample) sum in one call, in ray order.
     """
+    acc = built.accelerator
     eye, right, up, fwd = scene.camera.basis()
     tan_half = np.tan(np.radians(scene.camera.fov) / 2)
     n = len(pixels) * spp
     origins = np.broadcast_to(np.asarray(eye, dtype=np.float64), (n, 3))  # read-only view
     dirs = np.empty((n, 3))
-    camera_rays(right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs)
+    _chunked(acc, camera_rays, n, right, up, fwd, tan_half, width, height, pixels, spp, seed,
+             dirs)
     radiance = np.zeros((n, 3))
     weight = np.broadcast_to(np.ones(3), (n, 3))  # w * x == x: the first bounce's weight
     sample_id = np.arange(n)
@@ -77,30 +92,30 @@ def _shade_band(built, scene, pixels, width, height, spp, seed, stats):
         h = closest_hit(built, origins, dirs, np.inf, stats)
         if depth == 0:
             first = h
-        unique = depth == 0  # later bounces may hold a reflected and a refracted ray
-        add_sky(radiance, sample_id, weight, dirs, h.obj, horizon, zenith, unique)
+        sums = _chunked if depth == 0 else _in_order
+        sums(acc, add_sky, len(origins), radiance, sample_id, weight, dirs, h.obj, horizon,
+             zenith)
         idx = np.flatnonzero(h.obj >= 0)
-        if len(idx) == 0:
+        m = len(idx)
+        if m == 0:
             break
         srgb = vis = no_light
         if total:
-            m = len(idx)
             so = np.empty((m * total, 3))
             sd = np.empty((m * total, 3))
             st = np.empty(m * total)
             srgb = np.empty((m * total, 3))
-            light_samples(idx, h.obj, h.position, h.normal, dirs, materials, h.offset,
-                          sample_id, spp, lights, total, seed, depth, so, sd, st, srgb)
+            _chunked(acc, light_samples, m, idx, h.obj, h.position, h.normal, dirs, materials,
+                     h.offset, sample_id, spp, lights, total, seed, depth, so, sd, st, srgb)
             vis = shadow_transmittance(built, so, sd, st, stats)
-        add_hit_radiance(radiance, sample_id, weight, idx, h.obj, materials, ambient, srgb,
-                         vis, total, unique)
+        sums(acc, add_hit_radiance, m, radiance, sample_id, weight, idx, h.obj, materials,
+             ambient, srgb, vis, total)
         if depth == scene.max_depth:
             break
-        m = len(idx)
         ro, rd, rw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         to, td, tw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
-        scatter(idx, h.obj, h.position, h.normal, h.geo_normal, dirs, materials, weight,
-                h.offset, ro, rd, rw, to, td, tw)
+        _chunked(acc, scatter, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs,
+                 materials, weight, h.offset, ro, rd, rw, to, td, tw)
         keep_r = rw.max(axis=1) > MIN_WEIGHT
         keep_t = tw.max(axis=1) > MIN_WEIGHT
         sid = sample_id[idx]
@@ -139,8 +154,9 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
             pixels = np.arange(y0 * width, y1 * width, dtype=np.int64)
             rad, first = _shade_band(built, scene, pixels, width, height, spp, seed, stats)
             beauty[pixels] = rad if spp == 1 else rad.reshape(-1, spp, 3).mean(axis=1)
-            first_hit_aovs(pixels, spp, first.obj, first.t, first.normal, built.materials,
-                           alpha, depth, normal, albedo, object_id)
+            _chunked(built.accelerator, first_hit_aovs, len(pixels), pixels, spp, first.obj,
+                     first.t, first.normal, built.materials, alpha, depth, normal, albedo,
+                     object_id)
             done_rows = y1
             if progress is not None:
                 progress(done_rows, height)

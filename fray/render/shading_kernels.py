@@ -1,8 +1,11 @@
-"""numba kernels of the Whitted integrator: camera rays, light sampling, new rays.
+"""numba kernels of the Whitted integrator: camera rays, light sampling, new rays, sums.
 
-Each kernel is a pure function of its arrays, parallel over rays, and draws its
-random numbers from `rng.uniform(seed, pixel, sample, dim)`, so the image does not
-depend on the thread count.
+Each kernel is a pure function of its arrays over the rays a..b it is given, compiled
+nogil: the renderer runs it chunk by chunk on the scene's thread pool, next to Embree,
+instead of through numba's own threads, whose OpenMP workers spin for milliseconds after
+every parallel loop and take the cores from the Embree threads that follow. Random
+numbers come from `rng.uniform(seed, pixel, sample, dim)`, so the image does not depend
+on the thread count or on how the rays are chunked.
 """
 
 import math
@@ -21,18 +24,21 @@ DIM_LIGHT = 2
 DIM_STRIDE = 4096
 
 
-@numba.njit(cache=True, parallel=True)
-def camera_rays(right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs):
-    """Unit directions through pixels (row-major index) with `spp` jittered samples each
-    (none at spp=1). All start at the eye, which the caller broadcasts rather than
-    storing n copies."""
-    n = pixels.shape[0]
+@numba.njit(cache=True, nogil=True)
+def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs):
+    """Unit directions of samples a..b: through pixels (row-major index), `spp` jittered
+    samples each (none at spp=1). All start at the eye, which the caller broadcasts
+    rather than storing n copies."""
     aspect = width / height
-    for i in numba.prange(n * spp):
-        p = pixels[i // spp]
-        s = i % spp
-        px = p % width
+    for i in range(a, b):
+        if spp == 1:  # integer divisions are most of this kernel's time: skip what we can
+            p = pixels[i]
+            s = 0
+        else:
+            p = pixels[i // spp]
+            s = i % spp
         py = p // width
+        px = p - py * width
         if spp == 1:
             jx = 0.5
             jy = 0.5
@@ -65,11 +71,11 @@ def _light_uniforms(seed, pixel, sample, bounce, k):
     return uniform(seed, pixel, sample, dim), uniform(seed, pixel, sample, dim + 1)
 
 
-@numba.njit(cache=True, parallel=True)
-def light_samples(idx, obj, pos, normal, dirs, materials, offset, sample_id, spp, lights,
-                  total, seed, bounce, s_orig, s_dir, s_tmax, s_rgb):
-    """For each hit ray idx[i] and each light sample: a shadow ray and its unshadowed
-    contribution, written at i * total + sample.
+@numba.njit(cache=True, nogil=True)
+def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_id, spp,
+                  lights, total, seed, bounce, s_orig, s_dir, s_tmax, s_rgb):
+    """For each hit ray idx[i], i in a..b, and each light sample: a shadow ray and its
+    unshadowed contribution, written at i * total + sample.
 
     Reads the hit's data straight from the batch's ray arrays and its material row from
     `materials[obj]`, so no per-hit copies are made. Lambert + Blinn-Phong, lights as in
@@ -78,8 +84,7 @@ def light_samples(idx, obj, pos, normal, dirs, materials, offset, sample_id, spp
     band-local sample number (pixel = sample_id // spp, sample = sample_id % spp).
     mat columns: r g b diffuse specular shininess reflection metallic ...
     """
-    n = idx.shape[0]
-    for i in numba.prange(n):
+    for i in range(a, b):
         r = idx[i]
         m = obj[r]
         vx = dirs[r, 0]
@@ -205,13 +210,13 @@ def _fresnel(cos_i, eta):
     return 0.5 * (rs * rs + rp * rp), cos_t
 
 
-@numba.njit(cache=True, parallel=True)
-def scatter(idx, obj, pos, normal, geo_normal, dirs, materials, weight, offset,
+@numba.njit(cache=True, nogil=True)
+def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, materials, weight, offset,
             r_orig, r_dir, r_w, t_orig, t_dir, t_w):
-    """Mirror and refracted rays of each hit ray idx[i], with their throughput weights,
-    written at i; the hit's data is read in place, its material from `materials[obj]`."""
-    n = idx.shape[0]
-    for i in numba.prange(n):
+    """Mirror and refracted rays of each hit ray idx[i], i in a..b, with their throughput
+    weights, written at i; the hit's data is read in place, its material from
+    `materials[obj]`."""
+    for i in range(a, b):
         q = idx[i]
         m = obj[q]
         dx = dirs[q, 0]
@@ -266,79 +271,58 @@ def scatter(idx, obj, pos, normal, geo_normal, dirs, materials, weight, offset,
         t_orig[i, 2] = pos[q, 2] - nz * offset[q]
 
 
-@numba.njit(cache=True, parallel=True)
-def add_sky(radiance, sample_id, weight, dirs, obj, horizon, zenith, unique):
-    """radiance[sample_id] += weight * sky(dir) for every ray that missed (obj < 0).
+@numba.njit(cache=True, nogil=True)
+def add_sky(a, b, radiance, sample_id, weight, dirs, obj, horizon, zenith):
+    """radiance[sample_id] += weight * sky(dir) for the rays in a..b that missed (obj < 0).
 
-    The sky blends horizon to zenith by the direction's clipped y. Parallel when
-    `unique` (each sample has at most one ray: the first bounce); otherwise in ray
-    order, like np.add.at, so that the sums do not depend on the thread count.
+    The sky blends horizon to zenith by the direction's clipped y. Rays are taken in
+    order, so where several rays add to one sample (later bounces), one call over all
+    of them sums like np.add.at; chunks may run in parallel only where each sample has
+    one ray (the first bounce).
     """
-    n = obj.shape[0]
-    if unique:
-        for i in numba.prange(n):
-            if obj[i] < 0:
-                _add_sky_one(radiance, sample_id[i], weight, i, dirs[i, 1], horizon, zenith)
-    else:
-        for i in range(n):
-            if obj[i] < 0:
-                _add_sky_one(radiance, sample_id[i], weight, i, dirs[i, 1], horizon, zenith)
+    for i in range(a, b):
+        if obj[i] < 0:
+            t = dirs[i, 1]
+            if t < 0.0:  # np.clip(y, 0, 1), NaN stays NaN
+                t = 0.0
+            elif t > 1.0:
+                t = 1.0
+            s = sample_id[i]
+            for c in range(3):
+                radiance[s, c] += weight[i, c] * ((1 - t) * horizon[c] + t * zenith[c])
 
 
-@numba.njit(cache=True, inline="always")
-def _add_sky_one(radiance, s, weight, i, y, horizon, zenith):
-    t = y
-    if t < 0.0:  # np.clip(y, 0, 1), NaN stays NaN
-        t = 0.0
-    elif t > 1.0:
-        t = 1.0
-    for c in range(3):
-        radiance[s, c] += weight[i, c] * ((1 - t) * horizon[c] + t * zenith[c])
-
-
-@numba.njit(cache=True, parallel=True)
-def add_hit_radiance(radiance, sample_id, weight, idx, obj, materials, ambient, s_rgb, vis,
-                     total, unique):
-    """radiance[sample_id] += weight * colour of each hit ray idx[i].
+@numba.njit(cache=True, nogil=True)
+def add_hit_radiance(a, b, radiance, sample_id, weight, idx, obj, materials, ambient, s_rgb,
+                     vis, total):
+    """radiance[sample_id] += weight * colour of each hit ray idx[i], i in a..b.
 
     colour = emission + ambient * rgb * diffuse * ambient-coefficient, plus the sum over
-    its `total` light samples (rows i * total ...) of s_rgb * vis. Parallel when
-    `unique`, otherwise in ray order (see `add_sky`).
+    its `total` light samples (rows i * total ...) of s_rgb * vis. In ray order, like
+    `add_sky`.
     """
-    n = idx.shape[0]
-    if unique:
-        for i in numba.prange(n):
-            _add_hit_one(radiance, sample_id, weight, idx[i], obj, materials, ambient, s_rgb,
-                         vis, total, i)
-    else:
-        for i in range(n):
-            _add_hit_one(radiance, sample_id, weight, idx[i], obj, materials, ambient, s_rgb,
-                         vis, total, i)
+    for i in range(a, b):
+        r = idx[i]
+        m = obj[r]
+        s = sample_id[r]
+        k = i * total
+        for c in range(3):
+            col = materials[m, 11 + c] + ambient[c] * materials[m, c] * materials[m, 3] \
+                * materials[m, 10]
+            if total > 0:
+                lsum = s_rgb[k, c] * vis[k, c]
+                for j in range(1, total):
+                    lsum += s_rgb[k + j, c] * vis[k + j, c]
+                col = col + lsum
+            radiance[s, c] += weight[r, c] * col
 
 
-@numba.njit(cache=True, inline="always")
-def _add_hit_one(radiance, sample_id, weight, r, obj, materials, ambient, s_rgb, vis, total,
-                 i):
-    m = obj[r]
-    s = sample_id[r]
-    k = i * total
-    for c in range(3):
-        col = materials[m, 11 + c] + ambient[c] * materials[m, c] * materials[m, 3] \
-            * materials[m, 10]
-        if total > 0:
-            lsum = s_rgb[k, c] * vis[k, c]
-            for j in range(1, total):
-                lsum += s_rgb[k + j, c] * vis[k + j, c]
-            col = col + lsum
-        radiance[s, c] += weight[r, c] * col
-
-
-@numba.njit(cache=True, parallel=True)
-def first_hit_aovs(pixels, spp, obj, t, normal, materials, alpha, depth, normal_out, albedo,
-                   object_id):
-    """Per pixel of the band: alpha (fraction of its samples that hit) and, from its first
-    sample where that hit, depth, shading normal, object id and albedo (material rgb)."""
-    for j in numba.prange(pixels.shape[0]):
+@numba.njit(cache=True, nogil=True)
+def first_hit_aovs(a, b, pixels, spp, obj, t, normal, materials, alpha, depth, normal_out,
+                   albedo, object_id):
+    """Per pixel j in a..b of the band: alpha (fraction of its samples that hit) and, from
+    its first sample where that hit, depth, shading normal, object id and albedo."""
+    for j in range(a, b):
         p = pixels[j]
         s0 = j * spp
         hits = 0

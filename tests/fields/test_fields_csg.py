@@ -1,6 +1,8 @@
 """CSG by min/max and by Rvachev's R-functions: signs, metadata, Lipschitz factors."""
 
+import functools
 import math
+import operator
 
 import numpy as np
 import pytest
@@ -99,3 +101,17 @@ def test_r_function_lipschitz_factor():
     # equal fields deep inside reach the bound 2 + sqrt 2
     same = ff.r_union(A, A)
     assert same(-0.5, 0, 0) == pytest.approx((2 + math.sqrt(2)) * -1.0)
+
+
+def test_long_chains_of_unions_stay_flat():
+    """reduce(operator.or_, parts) must not nest 1000 closures (Python's recursion limit)."""
+    parts = [ff.sphere(0.4, (i, 0, 0)) for i in range(1000)]
+    u = functools.reduce(operator.or_, parts)
+    assert u.bounds == ((-0.4, -0.4, -0.4), (999.4, 0.4, 0.4))
+    Q = RNG.uniform(-1, 1000, size=(3, 500)) * np.array([[1], [0.001], [0.001]])
+    got = eval_points(compile_tape([u.expr]), Q)[0]
+    ref = np.min(np.linalg.norm(Q.T[:, None, :] - np.array([(i, 0, 0) for i in range(1000)]),
+                                axis=2), axis=1) - 0.4
+    np.testing.assert_allclose(got, ref, atol=1e-12)
+    i = functools.reduce(operator.and_, parts[:300])
+    assert len(i.name) <= 120
