@@ -253,9 +253,10 @@ def _rays(origins, directions) -> tuple[np.ndarray, np.ndarray]:
 class MeshAccelerator:
     """One Embree scene over a list of meshes; ``geom`` i in results is ``meshes[i]``.
 
-    ``threads`` is how many Python threads share each batch of rays (default: all
-    CPUs). The BVH is built and committed in the constructor, so queries from several
-    threads are safe. With no meshes, every ray misses and Embree is never called.
+    ``threads`` is how many threads share each batch of rays: the caller and threads - 1
+    pool threads (default: all CPUs). The BVH is built and committed in the constructor,
+    so queries from several threads are safe. With no meshes, every ray misses and
+    Embree is never called.
     """
 
     def __init__(self, meshes: list[Mesh], threads: int | None = None) -> None:
@@ -281,27 +282,27 @@ class MeshAccelerator:
         v_off = np.concatenate([[0], np.cumsum(n_v)[:-1]]).astype(np.int64)
         self._face_offset = np.concatenate([[0], np.cumsum(n_f)[:-1]]).astype(np.int64)
         if meshes:
-            self._vertices = np.concatenate([m.vertices for m in meshes])
-            self._normals = np.concatenate([m.shading_normals() for m in meshes])
-            self._uv = np.concatenate(
+            vertices = np.concatenate([m.vertices for m in meshes])
+            normals = np.concatenate([m.shading_normals() for m in meshes])
+            uv = np.concatenate(
                 [m.uv if m.uv is not None else np.zeros((m.n_vertices, 2)) for m in meshes]
             )
             self._faces = np.concatenate(
                 [m.faces.astype(np.int64) + o for m, o in zip(meshes, v_off, strict=True)]
             )
         else:
-            self._vertices = np.zeros((0, 3))
-            self._normals = np.zeros((0, 3))
-            self._uv = np.zeros((0, 2))
+            vertices = np.zeros((0, 3))
+            normals = np.zeros((0, 3))
+            uv = np.zeros((0, 2))
             self._faces = np.zeros((0, 3), dtype=np.int64)
-        # what the surface kernels read of a vertex, interleaved: x y z nx ny nz u v
-        self._vdata = np.ascontiguousarray(
-            np.concatenate([self._vertices, self._normals, self._uv], axis=1))
+        # What the surface kernels read of a vertex, interleaved in one 64-byte row:
+        # x y z nx ny nz u v (float64).
+        self._vdata = np.ascontiguousarray(np.concatenate([vertices, normals, uv], axis=1))
 
         self._scene = None
         if meshes:
             scene = rtcore_scene.EmbreeScene()
-            local = (self._vertices - self._center).astype(np.float32)
+            local = (vertices - self._center).astype(np.float32)
             self._geometries = [
                 TriangleMesh(scene, np.ascontiguousarray(local[o : o + m.n_vertices]), m.faces)
                 for m, o in zip(meshes, v_off, strict=True)
@@ -424,16 +425,20 @@ class MeshAccelerator:
         helpers = [self._pool.submit(drain) for _ in range(min(self._threads, len(chunks)) - 1)]
         try:
             drain()
+        except BaseException:  # Ctrl-C or an error: let the helpers stop at their chunk
+            with lock:
+                taken[0] = len(chunks)
+            raise
         finally:
-            for f in helpers:  # even if ours failed: no helper may still be writing
+            for f in helpers:  # no helper may still be writing when we return
                 f.result()
 
     def intersect(self, origins, directions, tmax=np.inf, rows=None) -> MeshHits:
         """Closest hits with t in (0, tmax]; directions need not be unit length.
 
         ``t`` is measured in units of each direction's length. Rays with NaN or zero
-        directions miss. With ``rows`` (indices), only those rays are traced and the
-        result has one entry per row.
+        directions miss. With ``rows`` (indices into the rays, and into tmax if it is
+        an array), only those rays are traced and the result has one entry per row.
         """
         return self._intersect(origins, directions, tmax, rows, None)
 
@@ -484,7 +489,8 @@ class MeshAccelerator:
     def occluded(self, origins, directions, tmax=np.inf, rows=None) -> np.ndarray:
         """True where something lies on the ray within (0, tmax] (any hit, not the closest).
 
-        With ``rows`` (indices), only those rays are traced; one answer per row.
+        With ``rows`` (indices, as in `intersect`), only those rays are traced; one
+        answer per row.
         """
         n, chunk = self._prepare(origins, directions, tmax, rows)
         out = np.zeros(n, dtype=bool)

@@ -1,7 +1,8 @@
 """`render(scene, ...)`: the Whitted integrator, driven pass by pass over batches of rays.
 
 Python only orchestrates: camera rays, closest hits, light samples, shadow rays
-and scattered rays are each one batched call into Embree or a numba kernel.
+and scattered rays are each one batched call into Embree or a nogil numba kernel,
+shared out in chunks over the accelerator's threads.
 The image is rendered in bands of rows so progress can be shown and an
 interrupted render still has its finished bands.
 """

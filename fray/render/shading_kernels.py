@@ -1,9 +1,10 @@
 """numba kernels of the Whitted integrator: camera rays, light sampling, new rays, sums.
 
 Each kernel is a pure function of its arrays over the rays a..b it is given, compiled
-nogil: the renderer runs it chunk by chunk on the scene's thread pool, next to Embree,
-instead of through numba's own threads, whose OpenMP workers spin for milliseconds after
-every parallel loop and take the cores from the Embree threads that follow. Random
+nogil: the renderer runs it chunk by chunk on the accelerator's threads, the ones that
+run Embree, rather than on numba's OpenMP threads, so that two thread pools do not take
+turns on the same cores (and OpenMP workers, which spin-wait after each parallel loop
+unless OMP_WAIT_POLICY is passive, cannot slow the Embree calls that follow). Random
 numbers come from `rng.uniform(seed, pixel, sample, dim)`, so the image does not depend
 on the thread count or on how the rays are chunked.
 """
@@ -82,7 +83,7 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
     `build._light_row`; a contribution with no positive channel (light behind the
     surface) comes with tmax = 0 so it is never traced. The random numbers use the hit's
     band-local sample number (pixel = sample_id // spp, sample = sample_id % spp).
-    mat columns: r g b diffuse specular shininess reflection metallic ...
+    materials columns: r g b diffuse specular shininess reflection metallic ...
     """
     for i in range(a, b):
         r = idx[i]
