@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -55,12 +54,10 @@ def _fail(msg):
 
 
 def _render(args):
+    import fray  # --threads goes to fray.render (numba.set_num_threads), not the env
+
     from .io.atomic import check_writable
     from .scene.loader import SceneError, load_scene, parse_sets
-
-    if args.threads:
-        os.environ["NUMBA_NUM_THREADS"] = str(args.threads)
-    import fray
 
     try:
         params = parse_sets(args.sets)

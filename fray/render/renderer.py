@@ -107,7 +107,8 @@ def _shade_band(built, scene, pixels, width, height, spp, seed, stats):
             st = np.empty(m * total)
             srgb = np.empty((m * total, 3))
             _chunked(acc, light_samples, m, idx, h.obj, h.position, h.normal, dirs, materials,
-                     h.offset, sample_id, spp, lights, total, seed, depth, so, sd, st, srgb)
+                     h.offset, sample_id, pixels, spp, lights, total, seed, depth, so, sd,
+                     st, srgb)
             vis = shadow_transmittance(built, so, sd, st, stats)
         sums(acc, add_hit_radiance, m, radiance, sample_id, weight, idx, h.obj, materials,
              ambient, srgb, vis, total)

@@ -73,7 +73,7 @@ def _light_uniforms(seed, pixel, sample, bounce, k):
 
 
 @numba.njit(cache=True, nogil=True)
-def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_id, spp,
+def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_id, pixels, spp,
                   lights, total, seed, bounce, s_orig, s_dir, s_tmax, s_rgb):
     """For each hit ray idx[i], i in a..b, and each light sample: a shadow ray and its
     unshadowed contribution, written at i * total + sample.
@@ -81,8 +81,10 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
     Reads the hit's data straight from the batch's ray arrays and its material row from
     `materials[obj]`, so no per-hit copies are made. Lambert + Blinn-Phong, lights as in
     `build._light_row`; a contribution with no positive channel (light behind the
-    surface) comes with tmax = 0 so it is never traced. The random numbers use the hit's
-    band-local sample number (pixel = sample_id // spp, sample = sample_id % spp).
+    surface) comes with tmax = 0 so it is never traced. Directions, distances and falloff
+    are measured from the hit point itself; only the shadow ray starts `offset` off it.
+    The random numbers depend on the image pixel (`pixels[sample_id // spp]`), the
+    sample and the light sample alone, never on the band or batch layout.
     materials columns: r g b diffuse specular shininess reflection metallic ...
     """
     for i in range(a, b):
@@ -91,15 +93,18 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
         vx = dirs[r, 0]
         vy = dirs[r, 1]
         vz = dirs[r, 2]
-        pixel = sample_id[r] // spp
+        pixel = pixels[sample_id[r] // spp]
         sample = sample_id[r] % spp
         nx, ny, nz = _facing(normal[r, 0], normal[r, 1], normal[r, 2], vx, vy, vz)
         kd = materials[m, 3]
         ks = materials[m, 4]
         shin = materials[m, 5]
-        ox = pos[r, 0] + nx * offset[r]
-        oy = pos[r, 1] + ny * offset[r]
-        oz = pos[r, 2] + nz * offset[r]
+        px = pos[r, 0]
+        py = pos[r, 1]
+        pz = pos[r, 2]
+        ox = px + nx * offset[r]
+        oy = py + ny * offset[r]
+        oz = pz + nz * offset[r]
         k = i * total
         for li in range(lights.shape[0]):
             kind = int(lights[li, 0])
@@ -117,10 +122,10 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
                         ly = lights[li, 2]
                         lz = lights[li, 3]
                     elif kind == 2:  # sphere: a point on the disc facing the shading point
-                        u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k)
-                        cx = lights[li, 1] - ox
-                        cy = lights[li, 2] - oy
-                        cz = lights[li, 3] - oz
+                        u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k - i * total)
+                        cx = lights[li, 1] - px
+                        cy = lights[li, 2] - py
+                        cz = lights[li, 3] - pz
                         cl = math.sqrt(cx * cx + cy * cy + cz * cz)
                         cx /= cl
                         cy /= cl
@@ -148,7 +153,7 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
                         ly = lights[li, 2] + rr * (math.cos(ph) * ty + math.sin(ph) * by)
                         lz = lights[li, 3] + rr * (math.cos(ph) * tz + math.sin(ph) * bz)
                     else:  # rectangle, stratified along a sqrt(ns) grid
-                        u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k)
+                        u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k - i * total)
                         g = int(math.sqrt(ns))
                         if g * g < ns:
                             g += 1
@@ -159,9 +164,9 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
                         lx = lights[li, 1] + a * lights[li, 4] + b * lights[li, 7]
                         ly = lights[li, 2] + a * lights[li, 5] + b * lights[li, 8]
                         lz = lights[li, 3] + a * lights[li, 6] + b * lights[li, 9]
-                    wx = lx - ox
-                    wy = ly - oy
-                    wz = lz - oz
+                    wx = lx - px
+                    wy = ly - py
+                    wz = lz - pz
                     d2 = wx * wx + wy * wy + wz * wz
                     dist = math.sqrt(d2)
                     wx /= dist
@@ -181,7 +186,8 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
                     s_rgb[k, 1] = 0.0
                     s_rgb[k, 2] = 0.0
                 else:
-                    s_tmax[k] = dist
+                    # from the offset origin, stop just short of the light
+                    s_tmax[k] = max(dist - offset[r], 0.0) if dist < np.inf else dist
                     hx = wx - vx
                     hy = wy - vy
                     hz = wz - vz

@@ -97,8 +97,6 @@ def test_point_light_gives_albedo_intensity_over_d_squared(d):
     np.testing.assert_allclose(rad, 0.8 * 10.0 / d**2, rtol=1e-3)
 
 
-@pytest.mark.xfail(strict=True, reason="light vector taken from the offset shadow-ray origin "
-                   "(shading_kernels.light_samples): falloff biased by ~2*epsilon/d")
 def test_point_light_falloff_is_exact():
     r2, r4 = _facing_plane_radiance(2.0), _facing_plane_radiance(4.0)
     np.testing.assert_allclose(r2 / r4, 4.0, rtol=1e-6)
@@ -334,3 +332,22 @@ def test_nearer_of_implicit_and_mesh_wins(implicit_in_front):
     else:
         assert centre_id == 1
         assert abs(centre_depth - (6.0 - z_box - 0.25)) < 1e-4
+
+
+def test_image_does_not_depend_on_band_size():
+    """Random numbers are keyed by image pixel and light sample, not by band layout."""
+    from fray.scene.loader import load_scene
+
+    scene, _ = load_scene("showcase")
+    a = fray.render(scene, 48, 36, spp=2, seed=3, bands=1)
+    b = fray.render(scene, 48, 36, spp=2, seed=3, bands=7)
+    assert np.array_equal(a.beauty, b.beauty)
+
+
+def test_cli_threads_flag_renders(tmp_path):
+    from fray.cli import main
+
+    out = tmp_path / "t.exr"
+    assert main(["render", "showcase", "-W", "16", "-H", "12", "--threads", "1", "--quiet",
+                 "-o", str(out)]) == 0
+    assert out.exists()
