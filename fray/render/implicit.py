@@ -41,7 +41,7 @@ class ImplicitSurface:
     """A field ready to trace: F < 0 inside, box `lo..hi` containing {F <= 0}."""
 
     MAX_STEPS = 4096
-    REFINE = 24
+    REFINE = 8
 
     def __init__(self, expr, lo, hi, name="implicit"):
         self.name = name

@@ -37,7 +37,7 @@ def march(code, consts, nregs, out, origins, dirs, t0, t1, eps, refine, max_step
     """Find the first root of the field along each ray inside [t0, t1].
 
     origins, dirs: (n, 3); t0, t1: (n,); eps: segment length that is tested for a
-    sign change; refine: bisection steps after a bracket is found.  Writes
+    sign change; refine: false-position steps after a bracket is found.  Writes
     t_hit (inf on a miss), status (HIT/MISS/LIMIT) and flags (FLAG_NAN where the
     field was undefined somewhere on the ray).
     """
@@ -60,6 +60,10 @@ def march(code, consts, nregs, out, origins, dirs, t0, t1, eps, refine, max_step
         act = np.empty(CHUNK, dtype=np.int64)
         cand = np.empty(CHUNK, dtype=np.int64)
         fa = np.empty(CHUNK)
+        va = np.empty(CHUNK)
+        vb = np.empty(CHUNK)
+        tmid = np.empty(CHUNK)
+        side = np.empty(CHUNK, dtype=np.bool_)
         nact = 0
         for r in range(m):
             g = s + r
@@ -138,31 +142,43 @@ def march(code, consts, nregs, out, origins, dirs, t0, t1, eps, refine, max_step
                     if _inside(fa[j]) != _inside(fb):  # NaN counts as outside
                         ba[r] = t[r]
                         bb[r] = tb[r]
-                        fa[j] = 1.0 if _inside(fa[j]) else -1.0  # side of the start
+                        va[r] = fa[j]
+                        vb[r] = fb
+                        side[r] = _inside(fa[j])  # the ray's starting side
                         cand[nbr] = r
-                        fa[nbr] = fa[j]
                         nbr += 1
                     else:
                         t[r] = tb[r]  # touches, but does not cross: go on
                         if t[r] >= t1[g]:
                             status[g] = STATUS_MISS
-                # bisection on the bracketed rays, all lanes in step
+                # refine the brackets, all lanes in step: false position with the
+                # Illinois fix (superlinear on smooth fields), bisection where a value
+                # is undefined or the secant falls outside the bracket's middle
                 for _ in range(refine):
                     for j in range(nbr):
                         r = cand[j]
                         g = s + r
+                        w = bb[r] - ba[r]
                         tm = 0.5 * (ba[r] + bb[r])
+                        if va[r] == va[r] and vb[r] == vb[r] and va[r] != vb[r]:
+                            ts = ba[r] - va[r] * w / (vb[r] - va[r])
+                            if ba[r] + 1e-3 * w < ts < bb[r] - 1e-3 * w:
+                                tm = ts
+                        tmid[r] = tm
                         for a in range(3):
                             pts[a, j] = origins[g, a] + tm * dirs[g, a]
                     run_points(code, consts, regs, pts, nbr)
                     for j in range(nbr):
                         r = cand[j]
-                        tm = 0.5 * (ba[r] + bb[r])
-                        start_inside = fa[j] > 0.0
-                        if _inside(regs[out, j]) == start_inside:
-                            ba[r] = tm
+                        fm = regs[out, j]
+                        if _inside(fm) == side[r]:
+                            ba[r] = tmid[r]
+                            va[r] = fm
+                            vb[r] *= 0.5  # Illinois: the kept end's weight halves
                         else:
-                            bb[r] = tm
+                            bb[r] = tmid[r]
+                            vb[r] = fm
+                            va[r] *= 0.5
                 for j in range(nbr):
                     r = cand[j]
                     g = s + r
