@@ -63,6 +63,15 @@ def eval_costs():
     return rows
 
 
+def field150_nodes():
+    from fray.expr import trace_scalar
+    from fray.expr.node import nodes_in_order
+    from fray.scene.loader import load_scene
+
+    scene, _ = load_scene(str(ROOT / "bench/scenes/field150.py"))
+    return len(nodes_in_order([trace_scalar(scene.objects[0].shape.field)]))
+
+
 def main():
     print("field evaluation (numba tape interpreter, 1M points):")
     for name, nv, ng, tv, tg in eval_costs():
@@ -90,6 +99,7 @@ def main():
         pov_s = f"{t_pov:12.2f}" if t_pov else f"{'-':>12s}"
         ratio = f"{t_rep / t_pov:9.2f}" if t_pov else f"{'-':>9s}"
         print(f"  {name:10s} {t_new:10.2f} {t_rep:8.2f} {pov_s} {ratio}")
+    print(f"  (field150 is a random smooth union of capsules, {field150_nodes()} DAG nodes)")
     if not pov:
         print("  (POV-Ray not installed: apt-get install povray)")
     shutil.rmtree(out, ignore_errors=True)

@@ -1,4 +1,5 @@
-"""A never-seen ~150-node field: smooth union of random capsules (the seed changes it)."""
+"""A never-seen ~150-node field (153 DAG nodes at count=4): exponential smooth union of
+random capsules; every seed gives a field fray has never traced."""
 
 import numpy as np
 
@@ -6,7 +7,7 @@ import fray
 from fray import exp, log, max, sqrt
 
 
-def scene(seed=1, count=9):
+def scene(seed=1, count=4):
     rng = np.random.default_rng(seed)
     pts = rng.uniform(-1.0, 1.0, (count, 2, 3))
     radii = rng.uniform(0.15, 0.3, count)
