@@ -283,3 +283,24 @@ def test_nan_field_renders_without_crashing():
     hit = img["object_id"] == 0
     assert hit.sum() > 50 and (~hit).sum() > 50
     assert np.all(np.isfinite(img["normal"][hit]))
+
+
+def test_a_5000_node_field_renders():
+    """A union of 400 spheres (~5,000 DAG nodes), box derived by interval arithmetic."""
+    rng = np.random.default_rng(7)
+    centers = rng.uniform(-3, 3, (400, 3))
+
+    def field(x, y, z):
+        d = None
+        for c in centers:
+            s = fray.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2) - 0.2
+            d = s if d is None else fray.min(d, s)
+        return d
+
+    scene = fray.Scene(fray.look_at((0, 0, 12), (0, 0, 0)), [fray.obj(fray.implicit(field))],
+                       [fray.point_light((5, 5, 10), intensity=100)])
+    img = fray.render(scene, 40, 30)
+    assert img.stats.step_limit == 0
+    hit = img["object_id"] == 0
+    assert 0.2 < hit.mean() < 0.95
+    assert np.all(np.isfinite(img["depth"][hit])) and np.all(np.isinf(img["depth"][~hit]))
