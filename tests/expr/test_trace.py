@@ -59,15 +59,14 @@ def test_constants_fold_and_identities_simplify():
 
 
 def test_intern_table_does_not_grow():
-    def field(x, y, z, k=[0]):
-        k[0] += 1
-        return fe.sqrt(x * x + y * y + z * z) - (1.0 + k[0] * 1e-9)
+    def sphere(r):
+        return lambda x, y, z: fe.sqrt(x * x + y * y + z * z) - r
 
-    trace_scalar(field)
+    trace_scalar(sphere(1.0))
     gc.collect()
     before = len(_table)
-    for _ in range(50):
-        trace_scalar(field)  # a different constant every time
+    for k in range(50):
+        trace_scalar(sphere(1.0 + k * 1e-9))  # a different constant every time
     gc.collect()
     assert len(_table) <= before + 5
 
