@@ -21,7 +21,7 @@ test: $(STAMP) lint
 	$(VENV)/bin/pytest -q
 
 references: $(STAMP)
-	FRAY_UPDATE_REFERENCES=1 $(VENV)/bin/pytest -q -m slow
+	FRAY_UPDATE_REFERENCES=1 $(VENV)/bin/pytest -q tests/test_reference_images.py
 
 bench: $(STAMP)
 	$(PY) bench/throughput.py
