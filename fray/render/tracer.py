@@ -39,6 +39,27 @@ def _object_of_geom(scene: BuiltScene) -> np.ndarray:
     return np.append(scene.mesh_objects, np.int32(-1)).astype(np.int32, copy=False)
 
 
+def _nearer_implicits(scene: BuiltScene, origins, dirs, tmax, t, obj, offset, stats):
+    """March each implicit surface up to the nearest hit so far, lowering t, obj and offset
+    in place where it is nearer.  Returns (surface, mask) for each one that won rays, in
+    order, so a caller can fill in surface data (later masks override earlier ones)."""
+    won = []
+    if not scene.implicits:
+        return won
+    t_limit = np.minimum(t, tmax)
+    for k, surf in enumerate(scene.implicits):
+        tk = surf.intersect(origins, dirs, t_limit, stats)
+        better = tk < t_limit
+        if not np.any(better):
+            continue
+        t[better] = tk[better]
+        t_limit[better] = tk[better]
+        obj[better] = scene.implicit_objects[k]
+        offset[better] = surf.offset
+        won.append((surf, better))
+    return won
+
+
 def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                 stats: TraceStats | None = None) -> Hits:
     n = len(origins)
@@ -47,46 +68,25 @@ def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
     mh, position, normal, geo, uv, t = acc.intersect_surface(origins, dirs, tmax)
     obj = _object_of_geom(scene)[mh.geom]
     offset = np.full(n, acc.epsilon)
-    if scene.implicits:
-        t_limit = np.minimum(t, tmax)
-    for k, surf in enumerate(scene.implicits):
-        tk = surf.intersect(origins, dirs, t_limit, stats)
-        better = tk < t_limit
-        if not np.any(better):
-            continue
-        t[better] = tk[better]
-        t_limit[better] = tk[better]
-        obj[better] = scene.implicit_objects[k]
-        p = origins[better] + tk[better, None] * dirs[better]
+    for surf, better in _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats):
+        p = origins[better] + t[better, None] * dirs[better]
         nrm = surf.normals(p, -dirs[better])
         position[better] = p
         normal[better] = nrm
         geo[better] = nrm
         uv[better] = 0.0
-        offset[better] = surf.offset
     return Hits(t, obj, position, normal, geo, uv, offset)
 
 
 def _nearest(scene: BuiltScene, origins, dirs, tmax, stats):
     """(t, obj, offset) of the closest hits: `closest_hit` without the surface data that
     shadow rays never use (positions, normals, uv)."""
-    n = len(origins)
     acc = scene.accelerator
     mh = acc.intersect(origins, dirs, tmax)
     t = acc.distances(mh, origins, dirs)
     obj = _object_of_geom(scene)[mh.geom]
-    offset = np.full(n, acc.epsilon)
-    if scene.implicits:
-        t_limit = np.minimum(t, tmax)
-    for k, surf in enumerate(scene.implicits):
-        tk = surf.intersect(origins, dirs, t_limit, stats)
-        better = tk < t_limit
-        if not np.any(better):
-            continue
-        t[better] = tk[better]
-        t_limit[better] = tk[better]
-        obj[better] = scene.implicit_objects[k]
-        offset[better] = surf.offset
+    offset = np.full(len(origins), acc.epsilon)
+    _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats)
     return t, obj, offset
 
 

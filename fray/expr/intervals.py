@@ -1,0 +1,364 @@
+"""numba interval interpreter: conservative enclosures of a tape over boxes.
+
+An interval with NaN bounds means "undefined everywhere in the box"; a partly
+undefined operation widens its upper bound to +inf, since NaN counts as outside.
+"""
+
+import math
+
+import numba
+import numpy as np
+
+from .noise import NOISE_BOUND, NOISE_LIPSCHITZ, perlin
+from .opcodes import (  # numeric op codes, frozen into the kernels
+    ABS,
+    ADD,
+    ATAN2,
+    CONST,
+    COS,
+    DIV,
+    EXP,
+    FLOOR,
+    LE,
+    LOG,
+    LT,
+    MAX,
+    MIN,
+    MUL,
+    NEG,
+    NOISE,
+    NOISE_DX,
+    POW,
+    POWI,
+    SELECT,
+    SIGN,
+    SIN,
+    SQRT,
+    SUB,
+    TAN,
+    VAR,
+)
+from .scalarmath import fmax, fmin, powi, sign
+
+__all__ = ["run_intervals"]
+
+INF = np.inf
+NAN = np.nan
+TWO_PI = 2.0 * math.pi
+
+
+# -- interval arithmetic ---------------------------------------------------------
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _imul(al, ah, bl, bh):
+    if al != al or bl != bl:
+        return NAN, NAN
+    p1 = al * bl
+    p2 = al * bh
+    p3 = ah * bl
+    p4 = ah * bh
+    if p1 != p1 or p2 != p2 or p3 != p3 or p4 != p4:  # 0 * inf
+        return -INF, INF
+    return min(min(p1, p2), min(p3, p4)), max(max(p1, p2), max(p3, p4))
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _idiv(al, ah, bl, bh):
+    if al != al or bl != bl:
+        return NAN, NAN
+    if bl > 0.0 or bh < 0.0:
+        return _imul(al, ah, 1.0 / bh, 1.0 / bl)
+    return -INF, INF
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _icos(lo, hi):
+    if lo != lo:
+        return NAN, NAN
+    if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo >= TWO_PI:
+        return -1.0, 1.0
+    c1 = math.cos(lo)
+    c2 = math.cos(hi)
+    rl = min(c1, c2)
+    rh = max(c1, c2)
+    # a maximum at 2k*pi, a minimum at (2k+1)*pi inside [lo, hi]?
+    k = np.ceil(lo / TWO_PI)
+    if k * TWO_PI <= hi:
+        rh = 1.0
+    k = np.ceil((lo - math.pi) / TWO_PI)
+    if k * TWO_PI + math.pi <= hi:
+        rl = -1.0
+    return rl, rh
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _ipowi(lo, hi, e):
+    if lo != lo:
+        return NAN, NAN
+    if e == 0:
+        return 1.0, 1.0
+    m = e if e > 0 else -e
+    a = powi(lo, m)
+    b = powi(hi, m)
+    if m % 2 == 1 or lo >= 0.0:
+        pl, ph = a, b
+    elif hi <= 0.0:
+        pl, ph = b, a
+    else:
+        pl, ph = 0.0, max(a, b)
+    if e > 0:
+        return pl, ph
+    return _idiv(1.0, 1.0, pl, ph)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _ilog(lo, hi):
+    if lo != lo or hi < 0.0:
+        return NAN, NAN
+    rl = math.log(lo) if lo > 0.0 else -INF
+    rh = math.log(hi) if hi > 0.0 else -INF
+    if lo < 0.0:  # partly undefined: see SQRT
+        rh = INF
+    return rl, rh
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _iexp(lo, hi):
+    return math.exp(lo), math.exp(hi)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _ipow(al, ah, bl, bh):
+    if al != al or bl != bl:
+        return NAN, NAN
+    if bl == bh and bl == np.floor(bl) and abs(bl) <= 1024:
+        return _ipowi(al, ah, int(bl))
+    # non-integer exponent: defined only for a >= 0, as exp(b log a)
+    if ah < 0.0:
+        return NAN, NAN
+    ll, lh = _ilog(max(al, 0.0), ah)
+    ml, mh = _imul(ll, lh, bl, bh)
+    rl, rh = _iexp(ml, mh)
+    if al < 0.0:  # partly undefined: see SQRT
+        rh = INF
+    return rl, rh
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _iatan2(yl, yh, xl, xh):
+    if yl != yl or xl != xl:
+        return NAN, NAN
+    if xh < 0.0 and yl <= 0.0 <= yh:  # straddles the branch cut
+        return -math.pi, math.pi
+    if xl <= 0.0 <= xh and yl <= 0.0 <= yh:  # contains the origin
+        return -math.pi, math.pi
+    a1 = math.atan2(yl, xl)
+    a2 = math.atan2(yl, xh)
+    a3 = math.atan2(yh, xl)
+    a4 = math.atan2(yh, xh)
+    return min(min(a1, a2), min(a3, a4)), max(max(a1, a2), max(a3, a4))
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _inoise(xl, xh, yl, yh, zl, zh, grad_axis):
+    if xl != xl or yl != yl or zl != zl:
+        return NAN, NAN
+    rx = 0.5 * (xh - xl)
+    ry = 0.5 * (yh - yl)
+    rz = 0.5 * (zh - zl)
+    r = math.sqrt(rx * rx + ry * ry + rz * rz)
+    if grad_axis < 0:
+        bound = NOISE_BOUND
+        if not math.isfinite(r) or r * NOISE_LIPSCHITZ >= 2.0 * bound:
+            return -bound, bound
+        v = perlin(xl + rx, yl + ry, zl + rz)
+        return max(v - NOISE_LIPSCHITZ * r, -bound), min(v + NOISE_LIPSCHITZ * r, bound)
+    # the gradient of noise is bounded by its Lipschitz constant
+    return -NOISE_LIPSCHITZ, NOISE_LIPSCHITZ
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _interval_op(op, ci, lo, hi, a, b, c, k):
+    """Enclosure of one instruction's result at lane k (the less common ops)."""
+    if True:
+        if True:
+            al = lo[a, k]
+            ah = hi[a, k]
+            bl = lo[b, k]
+            bh = hi[b, k]
+            if op == ADD:
+                rl = al + bl
+                rh = ah + bh
+                if rl != rl:
+                    rl = -INF if al == al and bl == bl else NAN
+                if rh != rh:
+                    rh = INF if ah == ah and bh == bh else NAN
+            elif op == MUL:
+                rl, rh = _imul(al, ah, bl, bh)
+            elif op == SUB:
+                rl = al - bh
+                rh = ah - bl
+                if rl != rl:
+                    rl = -INF if al == al and bh == bh else NAN
+                if rh != rh:
+                    rh = INF if ah == ah and bl == bl else NAN
+            elif op == POWI:
+                rl, rh = _ipowi(al, ah, int(ci))
+            elif op == MIN:
+                if al != al:
+                    rl, rh = bl, bh
+                elif bl != bl:
+                    rl, rh = al, ah
+                else:
+                    rl = min(al, bl)
+                    rh = min(ah, bh)
+            elif op == MAX:
+                if al != al:
+                    rl, rh = bl, bh
+                elif bl != bl:
+                    rl, rh = al, ah
+                else:
+                    rl = max(al, bl)
+                    rh = max(ah, bh)
+            elif op == DIV:
+                rl, rh = _idiv(al, ah, bl, bh)
+            elif op == NEG:
+                rl = -ah
+                rh = -al
+            elif op == ABS:
+                if al >= 0.0:
+                    rl, rh = al, ah
+                elif ah <= 0.0:
+                    rl, rh = -ah, -al
+                elif al != al:
+                    rl, rh = NAN, NAN
+                else:
+                    rl, rh = 0.0, max(-al, ah)
+            elif op == SQRT:
+                if al != al or ah < 0.0:
+                    rl, rh = NAN, NAN
+                else:
+                    rl = math.sqrt(max(al, 0.0))
+                    # partly undefined: NaN counts as outside (+inf), so the box may
+                    # hold an undefined-to-inside boundary that must not be skipped
+                    rh = math.sqrt(ah) if al >= 0.0 else INF
+            elif op == SIN:
+                rl, rh = _icos(al - 0.5 * math.pi, ah - 0.5 * math.pi)
+            elif op == COS:
+                rl, rh = _icos(al, ah)
+            elif op == EXP:
+                rl, rh = _iexp(al, ah)
+            elif op == LOG:
+                rl, rh = _ilog(al, ah)
+            elif op == SELECT:
+                cl = al
+                ch = ah
+                bl2 = lo[c, k]
+                bh2 = hi[c, k]
+                if cl != cl:
+                    rl, rh = NAN, NAN
+                elif cl > 0.0 or ch < 0.0:  # condition certainly true (non-zero)
+                    rl, rh = bl, bh
+                elif ch == 0.0:  # certainly false
+                    rl, rh = bl2, bh2
+                else:
+                    rl = fmin(bl, bl2)
+                    rh = fmax(bh, bh2)
+            elif op == LT:
+                if al != al or bl != bl:
+                    rl, rh = 0.0, 1.0
+                elif ah < bl:
+                    rl, rh = 1.0, 1.0
+                elif al >= bh:
+                    rl, rh = 0.0, 0.0
+                else:
+                    rl, rh = 0.0, 1.0
+            elif op == LE:
+                if al != al or bl != bl:
+                    rl, rh = 0.0, 1.0
+                elif ah <= bl:
+                    rl, rh = 1.0, 1.0
+                elif al > bh:
+                    rl, rh = 0.0, 0.0
+                else:
+                    rl, rh = 0.0, 1.0
+            elif op == SIGN:
+                rl = sign(al)
+                rh = sign(ah)
+            elif op == FLOOR:
+                rl = np.floor(al) if math.isfinite(al) else al
+                rh = np.floor(ah) if math.isfinite(ah) else ah
+            elif op == TAN:
+                if al != al:
+                    rl, rh = NAN, NAN
+                elif not (math.isfinite(al) and math.isfinite(ah)) or ah - al >= math.pi:
+                    rl, rh = -INF, INF
+                else:
+                    # a pole at pi/2 + j*pi inside [al, ah]?
+                    j = np.ceil((al - 0.5 * math.pi) / math.pi)
+                    if j * math.pi + 0.5 * math.pi <= ah:
+                        rl, rh = -INF, INF
+                    else:
+                        rl = math.tan(al)
+                        rh = math.tan(ah)
+            elif op == ATAN2:
+                rl, rh = _iatan2(al, ah, bl, bh)
+            elif op == POW:
+                rl, rh = _ipow(al, ah, bl, bh)
+            elif op == NOISE:
+                rl, rh = _inoise(al, ah, bl, bh, lo[c, k], hi[c, k], -1)
+            else:  # NOISE_DX, NOISE_DY, NOISE_DZ
+                rl, rh = _inoise(al, ah, bl, bh, lo[c, k], hi[c, k], op - NOISE_DX)
+    return rl, rh
+
+
+
+@numba.njit(cache=True, error_model="numpy")
+def run_intervals(code, consts, lo, hi, inlo, inhi, n):
+    """Evaluate enclosures of the tape over `n` boxes `[inlo[:, k], inhi[:, k]]`."""
+    for i in range(code.shape[0]):
+        op = code[i, 0]
+        d = code[i, 1]
+        a = code[i, 2]
+        b = code[i, 3]
+        c = code[i, 4]
+        if op == VAR:
+            for k in range(n):
+                lo[d, k] = inlo[a, k]
+                hi[d, k] = inhi[a, k]
+        elif op == CONST:
+            v = consts[i]
+            for k in range(n):
+                lo[d, k] = v
+                hi[d, k] = v
+        elif op == MUL:
+            for k in range(n):
+                rl, rh = _imul(lo[a, k], hi[a, k], lo[b, k], hi[b, k])
+                lo[d, k] = rl
+                hi[d, k] = rh
+        elif op == POWI and consts[i] == 2.0:
+            for k in range(n):
+                al = lo[a, k]
+                ah = hi[a, k]
+                if al >= 0.0:
+                    rl, rh = al * al, ah * ah
+                elif ah <= 0.0:
+                    rl, rh = ah * ah, al * al
+                else:
+                    rl, rh = 0.0, max(al * al, ah * ah)
+                lo[d, k] = rl
+                hi[d, k] = rh
+        elif op == NEG:
+            for k in range(n):
+                rl = -hi[a, k]
+                hi[d, k] = -lo[a, k]
+                lo[d, k] = rl
+        else:
+            ci = consts[i]
+            for k in range(n):
+                rl, rh = _interval_op(op, ci, lo, hi, a, b, c, k)
+                lo[d, k] = rl
+                hi[d, k] = rh
+
+
