@@ -3,7 +3,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: render test lint bench clean references
+.PHONY: render test lint bench clean references gallery
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -22,6 +22,12 @@ test: $(STAMP) lint
 
 references: $(STAMP)
 	FRAY_UPDATE_REFERENCES=1 $(VENV)/bin/pytest -q tests/test_reference_images.py
+
+gallery: $(STAMP)
+	mkdir -p renders/gallery
+	for s in $$($(VENV)/bin/fray scenes | cut -d' ' -f1); do \
+	  $(VENV)/bin/fray render $$s -W 400 -H 300 --spp 4 --quiet -o renders/gallery/$$s.exr || exit 1; \
+	done
 
 bench: $(STAMP)
 	$(PY) bench/throughput.py

@@ -14,7 +14,7 @@ def torus(major, minor):
 
 
 def scene(torus_major=0.7, torus_minor=0.25, ior=1.5):
-    ground = fray.obj(plane(size=60.0), fray.matte((0.75, 0.72, 0.68)), name="ground")
+    ground = fray.obj(plane(size=400.0), fray.matte((0.75, 0.72, 0.68)), name="ground")
     chrome = fray.obj(sphere((-1.6, 0.9, 0.2), 0.9, segments=128, rings=64),
                       fray.mirror(0.85), name="mirror sphere")
     crystal = fray.obj(sphere((0.35, 0.75, 1.5), 0.75, segments=128, rings=64),

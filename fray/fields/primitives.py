@@ -91,7 +91,7 @@ def _pos_length(*q):
     for c in q:
         m = fe.max(c, 0.0)
         s = s + m * m
-    return fe.select(fe.lt(0.0, s), fe.sqrt(s), 0.0)
+    return fe.sqrt(s)  # its derivative is 0 where s = 0 (see fray.expr.diff)
 
 
 def _box_of(center, half):

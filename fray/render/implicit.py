@@ -13,9 +13,12 @@ import numpy as np
 
 from ..expr import compile_tape, gradient
 from ..expr.kernels import eval_points
+from ..expr.node import nodes_in_order
 from .implicit_kernels import FLAG_NAN, STATUS_LIMIT, clip_to_box, march
 
 __all__ = ["ImplicitSurface", "TraceStats"]
+
+_JUMPS = frozenset({"floor", "select", "lt", "le", "sign", "atan2"})
 
 
 @dataclass
@@ -52,6 +55,9 @@ class ImplicitSurface:
             raise ValueError(f"{name}: invalid bounding box {self.lo}..{self.hi}")
         self.value_tape = compile_tape([expr])
         self.grad_tape = compile_tape(gradient(expr))
+        # the mean-value bound needs a continuous field: no jumps from floor, select,
+        # comparisons, sign or atan2's branch cut anywhere in the value
+        self.continuous = not any(n.op in _JUMPS for n in nodes_in_order([expr]))
         diag = float(np.linalg.norm(self.hi - self.lo))
         # segments shorter than this are tested for a sign change; features thinner
         # than it may be missed, so it is small against the object
@@ -77,8 +83,9 @@ class ImplicitSurface:
         th = np.empty(len(sel))
         status = np.empty(len(sel), dtype=np.int8)
         flags = np.empty(len(sel), dtype=np.int8)
-        tape = self.value_tape
-        march(tape.code, tape.consts, tape.nregs, int(tape.outs[0]), o, d,
+        tape, gt = self.value_tape, self.grad_tape
+        march(tape.code, tape.consts, tape.nregs, int(tape.outs[0]),
+              gt.code, gt.consts, gt.nregs, gt.outs, self.continuous, o, d,
               np.ascontiguousarray(t0[sel]), np.ascontiguousarray(t1[sel]),
               self.eps, self.REFINE, self.MAX_STEPS, th, status, flags)
         t_hit[sel] = th
