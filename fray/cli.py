@@ -97,6 +97,12 @@ def _render(args):
         print(f"fray: interrupted after {e.image.metadata['rows_done']} of {args.height} "
               f"rows; partial image written to {partial}", file=sys.stderr)
         return 130
+    except KeyboardInterrupt:  # before the first band: nothing to keep
+        if bar is not None:
+            bar.close()
+        print("fray: interrupted before any row was rendered; nothing written",
+              file=sys.stderr)
+        return 130
     except (TypeError, ValueError) as e:
         if bar is not None:
             bar.close()
