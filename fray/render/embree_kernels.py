@@ -6,7 +6,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["refine", "surface_kernel", "distance_kernel", "local32_kernel",
-           "store_hits_kernel"]
+           "store_hits_kernel", "hit_point"]
 
 
 @njit(cache=True, inline="always")
@@ -50,6 +50,28 @@ def refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz, u, v):  # pragma: no co
     return bu, bv
 
 
+@njit(cache=True, inline="always")
+def hit_point(i, geom, prim, u, v, origins, directions, vertices, faces, face_offset):
+    """Triangle, refined barycentrics, float64 hit point and t of hit i (geom[i] >= 0).
+
+    t is summed as (x dx + z dz) + y dy, the association np.einsum("ij,ij->i") used
+    before this was fused, so it is unchanged to the last bit."""
+    f = face_offset[geom[i]] + prim[i]
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    ox, oy, oz = origins[i, 0], origins[i, 1], origins[i, 2]
+    dx, dy, dz = directions[i, 0], directions[i, 1], directions[i, 2]
+    bu, bv = refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz,
+                    np.float64(u[i]), np.float64(v[i]))
+    px = vertices[i0, 0] + bu * (vertices[i1, 0] - vertices[i0, 0]) \
+        + bv * (vertices[i2, 0] - vertices[i0, 0])
+    py = vertices[i0, 1] + bu * (vertices[i1, 1] - vertices[i0, 1]) \
+        + bv * (vertices[i2, 1] - vertices[i0, 1])
+    pz = vertices[i0, 2] + bu * (vertices[i1, 2] - vertices[i0, 2]) \
+        + bv * (vertices[i2, 2] - vertices[i0, 2])
+    t = ((px - ox) * dx + (pz - oz) * dz) + (py - oy) * dy
+    return i0, i1, i2, bu, bv, px, py, pz, t
+
+
 @njit(cache=True, nogil=True)
 def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_offset,
                     a, b, pos, ns, ng, tex, t):  # pragma: no cover - compiled
@@ -70,12 +92,8 @@ def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_
             tex[i, 1] = 0.0
             t[i] = np.inf
             continue
-        f = face_offset[g] + prim[i]
-        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-        ox, oy, oz = origins[i, 0], origins[i, 1], origins[i, 2]
-        dx, dy, dz = directions[i, 0], directions[i, 1], directions[i, 2]
-        bu, bv = refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz,
-                         np.float64(u[i]), np.float64(v[i]))
+        i0, i1, i2, bu, bv, px, py, pz, t[i] = hit_point(
+            i, geom, prim, u, v, origins, directions, vertices, faces, face_offset)
         bw = 1.0 - bu - bv
         e1x = vertices[i1, 0] - vertices[i0, 0]
         e1y = vertices[i1, 1] - vertices[i0, 1]
@@ -83,15 +101,9 @@ def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_
         e2x = vertices[i2, 0] - vertices[i0, 0]
         e2y = vertices[i2, 1] - vertices[i0, 1]
         e2z = vertices[i2, 2] - vertices[i0, 2]
-        px = vertices[i0, 0] + bu * e1x + bv * e2x
-        py = vertices[i0, 1] + bu * e1y + bv * e2y
-        pz = vertices[i0, 2] + bu * e1z + bv * e2z
         pos[i, 0] = px
         pos[i, 1] = py
         pos[i, 2] = pz
-        # (x * dx + z * dz) + y * dy: the association np.einsum("ij,ij->i") used for t
-        # before this was fused, so t is unchanged to the last bit
-        t[i] = ((px - ox) * dx + (pz - oz) * dz) + (py - oy) * dy
         gx = e1y * e2z - e1z * e2y
         gy = e1z * e2x - e1x * e2z
         gz = e1x * e2y - e1y * e2x
@@ -115,25 +127,14 @@ def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_
 @njit(cache=True, nogil=True)
 def distance_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_offset,
                      a, b, t):  # pragma: no cover - compiled
-    """Only the float64 distance of `_surface_kernel` (bit-identical), for shadow rays."""
+    """Only the float64 distance of `surface_kernel` (bit-identical), for shadow rays."""
     for i in range(a, b):
         g = geom[i]
         if g < 0:
             t[i] = np.inf
             continue
-        f = face_offset[g] + prim[i]
-        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-        ox, oy, oz = origins[i, 0], origins[i, 1], origins[i, 2]
-        dx, dy, dz = directions[i, 0], directions[i, 1], directions[i, 2]
-        bu, bv = refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz,
-                         np.float64(u[i]), np.float64(v[i]))
-        px = vertices[i0, 0] + bu * (vertices[i1, 0] - vertices[i0, 0]) \
-            + bv * (vertices[i2, 0] - vertices[i0, 0])
-        py = vertices[i0, 1] + bu * (vertices[i1, 1] - vertices[i0, 1]) \
-            + bv * (vertices[i2, 1] - vertices[i0, 1])
-        pz = vertices[i0, 2] + bu * (vertices[i1, 2] - vertices[i0, 2]) \
-            + bv * (vertices[i2, 2] - vertices[i0, 2])
-        t[i] = ((px - ox) * dx + (pz - oz) * dz) + (py - oy) * dy  # as _surface_kernel
+        t[i] = hit_point(i, geom, prim, u, v, origins, directions, vertices, faces,
+                         face_offset)[8]
 
 
 @njit(cache=True, nogil=True)
