@@ -78,17 +78,9 @@ def test_functions_run_on_numbers_and_arrays_too():
     np.testing.assert_allclose(f(xs, 0.0, 0.0), np.maximum(np.abs(xs) - 1, -0.5))
 
 
-def test_5000_node_field_compiles_with_few_registers_and_evaluates():
-    rng = np.random.default_rng(7)
-    centers = rng.uniform(-3, 3, (400, 3))
-
-    def field(x, y, z):
-        d = None
-        for c in centers:
-            s = fe.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2) - 0.2
-            d = s if d is None else fe.min(d, s)
-        return d
-
+def test_5000_node_field_compiles_with_few_registers_and_evaluates(many_spheres):
+    field, centers = many_spheres
+    rng = np.random.default_rng(8)
     e = trace_scalar(field)
     assert len(nodes_in_order([e])) > 4000
     value = compile_tape([e])

@@ -285,18 +285,9 @@ def test_nan_field_renders_without_crashing():
     assert np.all(np.isfinite(img["normal"][hit]))
 
 
-def test_a_5000_node_field_renders():
+def test_a_5000_node_field_renders(many_spheres):
     """A union of 400 spheres (~5,000 DAG nodes), box derived by interval arithmetic."""
-    rng = np.random.default_rng(7)
-    centers = rng.uniform(-3, 3, (400, 3))
-
-    def field(x, y, z):
-        d = None
-        for c in centers:
-            s = fray.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2) - 0.2
-            d = s if d is None else fray.min(d, s)
-        return d
-
+    field, _ = many_spheres
     scene = fray.Scene(fray.look_at((0, 0, 12), (0, 0, 0)), [fray.obj(fray.implicit(field))],
                        [fray.point_light((5, 5, 10), intensity=100)])
     img = fray.render(scene, 40, 30)
