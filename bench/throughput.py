@@ -20,9 +20,9 @@ import numpy as np
 from embreex import rtcore_scene
 from embreex.mesh_construction import TriangleMesh
 
+from fray.engine.embree import MeshAccelerator
 from fray.geometry.mesh import Mesh
 from fray.geometry.primitives import sphere
-from fray.render.embree import MeshAccelerator
 
 __all__ = ["pinhole_rays", "raw_embree_rate", "accelerator_rate", "full_render_rates", "main"]
 
@@ -134,7 +134,7 @@ def _render_runner(mesh: Mesh, threads: int, lights: bool):
     """A function running `fray.render`'s per-band work on the whole 640x480 frame at
     1 spp (camera rays + intersection + shading, + one shadow ray per lit hit with
     `lights`), the scene already built (BVH excluded)."""
-    from fray.render import renderer
+    from fray.engine import renderer
 
     scene = _render_scene(mesh, lights)
     built = renderer.build(scene, threads=threads)
@@ -145,7 +145,7 @@ def _render_runner(mesh: Mesh, threads: int, lights: bool):
 
 def _shadow_rays(mesh: Mesh):
     """The shadow rays fray traces for the point-light scene: (origins, dirs, tmax)."""
-    from fray.render import renderer
+    from fray.engine import renderer
 
     seen = []
     real = renderer.shadow_transmittance

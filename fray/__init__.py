@@ -14,8 +14,9 @@ _os.environ.setdefault(
 # milliseconds on a loaded machine (measured 7 ms vs 0.01 ms passive).
 _os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
-__version__ = "0.1.0"
-
+from ._version import __version__  # noqa: E402
+from .engine.image import Image  # noqa: E402
+from .engine.renderer import RenderInterrupted, render  # noqa: E402
 from .expr import (  # noqa: E402  (the cache folder must be set before numba loads)
     AX,
     AY,
@@ -47,8 +48,6 @@ from .expr import (  # noqa: E402  (the cache folder must be set before numba lo
     tan,
 )
 from .geometry.mesh import Mesh  # noqa: E402
-from .render.image import Image  # noqa: E402
-from .render.renderer import RenderInterrupted, render  # noqa: E402
 from .scene.camera import Camera, look_at  # noqa: E402
 from .scene.lights import (  # noqa: E402
     directional_light,
@@ -60,8 +59,19 @@ from .scene.materials import Material, glass, matte, metal, mirror, plastic  # n
 from .scene.objects import Group, Object, group, implicit, obj  # noqa: E402
 from .scene.scene import Scene, Sky  # noqa: E402
 
+
+def __getattr__(name):
+    """`fray.fields` and `fray.geometry` after a bare `import fray`, loaded on first use so
+    that a render that needs neither does not pay for importing them."""
+    if name in ("fields", "geometry"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'fray' has no attribute {name!r}")
+
 __all__ = [
-    "__version__", "render", "RenderInterrupted", "Image", "Scene", "Sky", "Camera",
+    "__version__", "fields", "geometry", "render", "RenderInterrupted", "Image", "Scene",
+    "Sky", "Camera",
     "look_at", "Mesh", "Object", "Group", "obj", "group", "implicit",
     "point_light", "directional_light", "sphere_light", "rect_light",
     "Material", "matte", "plastic", "mirror", "metal", "glass",

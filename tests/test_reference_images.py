@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import fray
-from fray.render.image import Image
+from fray.engine.image import Image
 from fray.scene.loader import list_scenes, load_scene
 
 ROOT = Path(__file__).resolve().parents[1]

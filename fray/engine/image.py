@@ -11,10 +11,10 @@ from typing import Any
 
 import numpy as np
 
-from fray import __version__
-from fray.io.atomic import OutputError, atomic_write
-from fray.io.exr import ExrError, read_exr, write_exr
-from fray.io.png import write_png
+from .._version import __version__
+from ..io.atomic import OutputError, atomic_write
+from ..io.exr import ExrError, read_exr, write_exr
+from ..io.png import write_png
 
 __all__ = ["AOV_CHANNELS", "DEPTH_MISS", "Image"]
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from fray.engine.embree import MeshAccelerator, MeshHits
 from fray.geometry.mesh import Mesh
 from fray.geometry.primitives import box, plane, quad, sphere, triangle
-from fray.render.embree import MeshAccelerator, MeshHits
 
 
 @pytest.fixture(scope="module")

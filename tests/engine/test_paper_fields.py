@@ -9,9 +9,9 @@ by a denser reference, never by the tracer itself.
 import numpy as np
 import pytest
 
+from fray.engine.implicit import ImplicitSurface, TraceStats
 from fray.expr import trace_scalar
 from fray.expr.kernels import eval_points
-from fray.render.implicit import ImplicitSurface, TraceStats
 from fray.scene.loader import load_scene
 
 W, H = 320, 240
@@ -30,7 +30,7 @@ def _primary_rays(scene):
 
 def _brute(surface, o, d, step):
     """First root along each ray by fixed steps of `step`, then 60 bisections."""
-    from fray.render.implicit_kernels import clip_to_box
+    from fray.engine.implicit_kernels import clip_to_box
 
     n = len(o)
     t0, t1 = np.empty(n), np.empty(n)

@@ -5,11 +5,11 @@ import pytest
 from PIL import Image as PILImage
 
 import fray
+from fray.engine import image as image_module
+from fray.engine.image import DEPTH_MISS, Image
 from fray.io.atomic import OutputError
 from fray.io.exr import ExrError, read_exr, write_exr
 from fray.io.png import to_srgb8
-from fray.render import image as image_module
-from fray.render.image import DEPTH_MISS, Image
 
 H, W = 6, 10
 

@@ -3,8 +3,8 @@
 import numpy as np
 
 import fray
+from fray.engine.implicit import ImplicitSurface, TraceStats
 from fray.expr import trace_scalar
-from fray.render.implicit import ImplicitSurface, TraceStats
 
 TOL = 1e-4
 

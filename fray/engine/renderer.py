@@ -14,7 +14,7 @@ import time
 import numba
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from .build import build
 from .image import Image
 from .implicit import TraceStats
