@@ -1,8 +1,8 @@
 """The implicit-field library: primitives, CSG, R-functions, blends and deformations.
 
 A field is a function (x, y, z) -> scalar, negative inside.  `Field` wraps one
-with what the renderer wants to know (a bounding box, a Lipschitz bound) and
-operators (`|`, `&`, `-`, unary `-`), so scenes read like the paper's macros.
+with what the renderer wants to know (a box around the solid) and operators
+(`|`, `&`, `-`, unary `-`), so scenes read like the paper's macros.
 Everything also accepts plain functions.
 """
 
@@ -30,7 +30,6 @@ from .csg import (
     intersection,
     r_difference,
     r_intersection,
-    r_lipschitz_factor,
     r_union,
     union,
 )
@@ -74,7 +73,7 @@ __all__ = [
     "ellipsoid", "slab", "extruded_square", "quadric_cylinder",
     # CSG and R-functions
     "union", "intersection", "difference", "complement", "r_union", "r_intersection",
-    "r_difference", "r_lipschitz_factor",
+    "r_difference",
     # blends
     "paper_blend", "ricci", "blend", "bump_union", "bump_intersection", "bump_difference",
     "gauss_union", "gauss_intersection", "gauss_difference", "smooth_union",

@@ -12,7 +12,7 @@ Three families, as in the paper (sec. 2.3) and current practice:
   is *subtracted*, so a0 > 0 adds material in the crease (a fillet) and a0 < 0
   cuts a groove.
 - smooth minimum (polynomial or exponential) of radius k: keeps a distance
-  bound a distance bound (Lipschitz constant unchanged).
+  bound a distance bound.
 """
 
 from __future__ import annotations
@@ -21,18 +21,13 @@ import math
 
 from fray import expr as fe
 
-from .csg import r_intersection, r_lipschitz_factor, r_union
+from .csg import r_intersection, r_union
 from .field import Field, as_field, box_intersection
 
 __all__ = ["paper_blend", "ricci", "blend", "bump_union", "bump_intersection",
            "bump_difference", "gauss_union", "gauss_intersection", "gauss_difference",
            "smooth_union", "smooth_intersection", "smooth_difference", "exp_union",
            "exp_intersection", "exp_difference"]
-
-# sup over u of |d/du 1/(1+u²+v²)| = 9/(8 sqrt 3), of |d/du exp(-u²-v²)| = sqrt(2/e)
-_BUMP_SLOPE = 9.0 / (8.0 * math.sqrt(3.0))
-_GAUSS_SLOPE = math.sqrt(2.0 / math.e)
-
 
 def _k(k, what="blend") -> float:
     k = float(k)
@@ -56,7 +51,7 @@ def paper_blend(f1, f2, k) -> Field:
         g2 = b(x, y, z) + 1.0
         return fe.pow(fe.pow(g1, -k) + fe.pow(g2, -k), -1.0 / k) + 1.0
 
-    return Field(f, None, None, f"paper_blend({a.name}, {b.name}, {k:g})")
+    return Field(f, None, f"paper_blend({a.name}, {b.name}, {k:g})")
 
 
 def ricci(g1, g2, k) -> Field:
@@ -72,7 +67,7 @@ def ricci(g1, g2, k) -> Field:
         p2 = fe.pow(fe.max(b(x, y, z), 0.0), -k)
         return fe.pow(p1 + p2, -1.0 / k)
 
-    return Field(f, None, None, f"ricci({a.name}, {b.name}, {k:g})")
+    return Field(f, None, f"ricci({a.name}, {b.name}, {k:g})")
 
 
 def blend(f1, f2, k) -> Field:
@@ -86,14 +81,7 @@ def blend(f1, f2, k) -> Field:
     def f(x, y, z):
         return r(x, y, z) - 1.0
 
-    return Field(f, None, None, f"blend({a.name}, {b.name}, {k:g})")
-
-
-def _bump_lipschitz(a, b, a0, a1, a2, slope):
-    if a.lipschitz is None or b.lipschitz is None:
-        return None
-    base = r_lipschitz_factor(0.0) * max(a.lipschitz, b.lipschitz)
-    return base + abs(a0) * slope * (a.lipschitz / abs(a1) + b.lipschitz / abs(a2))
+    return Field(f, None, f"blend({a.name}, {b.name}, {k:g})")
 
 
 def _scales(a1, a2):
@@ -115,9 +103,8 @@ def _bumped(kind, base, a, b, a0, a1, a2, sign, gaussian):
             bump = 1.0 / (1.0 + u * u + v * v)
         return base(x, y, z) + (sign * a0) * bump
 
-    slope = _GAUSS_SLOPE if gaussian else _BUMP_SLOPE
     bounds = (lambda: box_intersection([a.bounds, b.bounds])) if sign > 0 and a0 >= 0 else None
-    return Field(f, bounds, _bump_lipschitz(a, b, a0, a1, a2, slope),
+    return Field(f, bounds,
                  f"{kind}({a.name}, {b.name}, {a0:g})")
 
 
@@ -137,7 +124,7 @@ def bump_difference(f1, f2, a0, a1=1.0, a2=1.0) -> Field:
     """F1 minus F2 with a rounded rim: bump_intersection(F1, -F2)."""
     a, b = as_field(f1), as_field(f2)
     res = bump_intersection(a, -b, a0, a1, a2)
-    return Field(res.fn, (lambda: a.bounds) if float(a0) >= 0 else None, res.lipschitz,
+    return Field(res.fn, (lambda: a.bounds) if float(a0) >= 0 else None,
                  f"bump_difference({a.name}, {b.name}, {float(a0):g})")
 
 
@@ -157,7 +144,7 @@ def gauss_difference(f1, f2, a0, a1=1.0, a2=1.0) -> Field:
     """F1 minus F2 with a Gaussian-rounded rim: gauss_intersection(F1, -F2)."""
     a, b = as_field(f1), as_field(f2)
     res = gauss_intersection(a, -b, a0, a1, a2)
-    return Field(res.fn, (lambda: a.bounds) if float(a0) >= 0 else None, res.lipschitz,
+    return Field(res.fn, (lambda: a.bounds) if float(a0) >= 0 else None,
                  f"gauss_difference({a.name}, {b.name}, {float(a0):g})")
 
 
@@ -184,8 +171,7 @@ def _smooth(kind, smin, f1, f2, k, mode):
             return -smin(-a(x, y, z), -(sb * b(x, y, z)), k)
         bounds = (lambda: a.bounds) if mode == "difference" else (
             lambda: box_intersection([a.bounds, b.bounds]))
-    lip = None if a.lipschitz is None or b.lipschitz is None else max(a.lipschitz, b.lipschitz)
-    return Field(f, bounds, lip, f"{kind}({a.name}, {b.name}, {k:g})")
+    return Field(f, bounds, f"{kind}({a.name}, {b.name}, {k:g})")
 
 
 def smooth_union(f1, f2, k) -> Field:

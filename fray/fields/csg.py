@@ -18,16 +18,12 @@ Unlike min/max these are smooth away from F1 = F2 = 0, which blends build on.
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
-
 from fray import expr as fe
 
-from .field import Field, as_field, box_intersection, box_union, combine_lipschitz
+from .field import Field, as_field, box_intersection, box_union
 
 __all__ = ["union", "intersection", "difference", "complement", "r_union", "r_intersection",
-           "r_difference", "r_lipschitz_factor"]
+           "r_difference"]
 
 
 def _fields(fs, what):
@@ -61,7 +57,7 @@ def _variadic(op, given):
     def f(x, y, z):
         return reduce_(*(g(x, y, z) for g in fs))
 
-    res = Field(f, lambda: boxes(g.bounds for g in fs), combine_lipschitz(given),
+    res = Field(f, lambda: boxes(g.bounds for g in fs),
                 f"{op}({_names(fs)})")
     object.__setattr__(res, "_parts", (op, tuple(fs)))
     return res
@@ -89,18 +85,18 @@ def difference(a, *others) -> Field:
     def f(x, y, z):
         return fe.max(a(x, y, z), *(-g(x, y, z) for g in rest))
 
-    return Field(f, lambda: a.bounds, combine_lipschitz(fs),
+    return Field(f, lambda: a.bounds,
                  f"difference({_names(fs)})")
 
 
 def complement(a) -> Field:
-    """Everything outside `a`: -A (unbounded, same Lipschitz bound)."""
+    """Everything outside `a`: -A (unbounded)."""
     a = as_field(a)
 
     def f(x, y, z):
         return -a(x, y, z)
 
-    return Field(f, None, a.lipschitz, f"complement({a.name})")
+    return Field(f, None, f"complement({a.name})")
 
 
 def _check_alpha(alpha):
@@ -108,29 +104,6 @@ def _check_alpha(alpha):
     if not -1.0 < alpha <= 1.0:
         raise ValueError(f"the R-function parameter alpha must be in (-1, 1], got {alpha}")
     return alpha
-
-
-_FACTORS: dict[float, float] = {}
-
-
-def r_lipschitz_factor(alpha=0.0) -> float:
-    """sup |dR/dF1| + |dR/dF2| of R_alpha: |grad R| <= factor * max(L1, L2).
-
-    The partial derivatives are homogeneous of degree 0, so the supremum is over
-    the unit circle of (F1, F2); it is smooth there and dense sampling finds it
-    to ~1e-9 (2 + sqrt 2 for alpha = 0, 1 for alpha = 1).  A 1e-6 margin covers that.
-    """
-    alpha = _check_alpha(alpha)
-    if alpha == 1.0:
-        return 1.0  # min / max
-    if alpha not in _FACTORS:
-        t = np.linspace(0.0, 2.0 * math.pi, 200_001)
-        a, b = np.cos(t), np.sin(t)
-        s = np.sqrt(a * a + b * b - 2.0 * alpha * a * b)  # >= sqrt(1 - alpha) > 0
-        d1 = (1.0 - (a - alpha * b) / s) / (1.0 + alpha)
-        d2 = (1.0 - (b - alpha * a) / s) / (1.0 + alpha)
-        _FACTORS[alpha] = float(np.max(np.abs(d1) + np.abs(d2))) * (1.0 + 1e-6)
-    return _FACTORS[alpha]
 
 
 def _r_root(a, b, alpha):
@@ -158,7 +131,6 @@ def r_union(f1, f2, alpha=0.0) -> Field:
         return _r_scale(u + v - _r_root(u, v, alpha), alpha)
 
     return Field(f, lambda: box_union([a.bounds, b.bounds]),
-                 combine_lipschitz([a, b], r_lipschitz_factor(alpha)),
                  f"r_union({a.name}, {b.name})")
 
 
@@ -172,7 +144,6 @@ def r_intersection(f1, f2, alpha=0.0) -> Field:
         return _r_scale(u + v + _r_root(u, v, alpha), alpha)
 
     return Field(f, lambda: box_intersection([a.bounds, b.bounds]),
-                 combine_lipschitz([a, b], r_lipschitz_factor(alpha)),
                  f"r_intersection({a.name}, {b.name})")
 
 
@@ -180,4 +151,4 @@ def r_difference(f1, f2, alpha=0.0) -> Field:
     """Rvachev difference: the R-intersection of F1 with the complement of F2."""
     a, b = as_field(f1), as_field(f2)
     res = r_intersection(a, complement(b), alpha)
-    return Field(res.fn, lambda: a.bounds, res.lipschitz, f"r_difference({a.name}, {b.name})")
+    return Field(res.fn, lambda: a.bounds, f"r_difference({a.name}, {b.name})")

@@ -5,8 +5,7 @@ field into F(M⁻¹(x)), so each function here substitutes the *inverse* map int
 F.  Where the inverse has a closed form it is written out (the paper's torsion
 is reproduced literally); `deform` handles maps known only forwards by Newton
 iterations unrolled into the traced DAG.  Bounds follow the forward map
-(exactly for affine maps, by interval arithmetic otherwise); Lipschitz bounds
-survive only the maps that cannot stretch space.
+(exactly for affine maps, by interval arithmetic otherwise).
 """
 
 from __future__ import annotations
@@ -19,7 +18,6 @@ import numpy as np
 from fray import expr as fe
 from fray.expr import derivative, is_expr, substitute, trace_vector
 from fray.expr.node import nodes_in_order
-from fray.expr.noise import NOISE_LIPSCHITZ
 from fray.expr.scalar import apply_numpy
 
 from .bounds import image_bounds
@@ -55,7 +53,7 @@ def translate(f, v) -> Field:
     def g(x, y, z):
         return f(x - v[0], y - v[1], z - v[2])
 
-    return Field(g, lambda: box_affine(f.bounds, np.eye(3), v), f.lipschitz, f"{f.name}.translate")
+    return Field(g, lambda: box_affine(f.bounds, np.eye(3), v), f"{f.name}.translate")
 
 
 def rotation_matrix(axis, degrees) -> np.ndarray:
@@ -77,14 +75,14 @@ def rotate(f, axis, degrees) -> Field:
     def g(x, y, z):
         return f(*_matvec(inv, (x, y, z)))
 
-    return Field(g, lambda: box_affine(f.bounds, m), f.lipschitz, f"{f.name}.rotate")
+    return Field(g, lambda: box_affine(f.bounds, m), f"{f.name}.rotate")
 
 
 def scale(f, s) -> Field:
     """Scale the solid by s (a number, or per-axis factors; negative factors mirror).
 
     The value is multiplied by min|s|, so a distance stays a distance under
-    uniform scaling and any Lipschitz bound is kept for non-uniform scaling.
+    uniform scaling and a distance bound stays one under non-uniform scaling.
     """
     f = as_field(f)
     sv = _vec3(s, "scale")
@@ -96,7 +94,7 @@ def scale(f, s) -> Field:
     def g(x, y, z):
         return f(x * inv[0], y * inv[1], z * inv[2]) * k
 
-    return Field(g, lambda: box_affine(f.bounds, np.diag(sv)), f.lipschitz, f"{f.name}.scale")
+    return Field(g, lambda: box_affine(f.bounds, np.diag(sv)), f"{f.name}.scale")
 
 
 def _pair(i):
@@ -132,7 +130,7 @@ def twist(f, rate, axis="y") -> Field:
         u[b] = q[a] * s + q[b] * c
         return u
 
-    return Field(g, lambda: image_bounds(forward, f.bounds), None, f"{f.name}.twist({p:g})")
+    return Field(g, lambda: image_bounds(forward, f.bounds), f"{f.name}.twist({p:g})")
 
 
 def torsion(p, f) -> Field:
@@ -159,7 +157,7 @@ def bend(f, curvature) -> Field:
         r, th = big - sg * y, x * (1.0 / big)
         return r * fe.sin(th), sg * (big - r * fe.cos(th)), z
 
-    return Field(g, lambda: image_bounds(forward, f.bounds), None, f"{f.name}.bend({k:g})")
+    return Field(g, lambda: image_bounds(forward, f.bounds), f"{f.name}.bend({k:g})")
 
 
 def taper(f, rate, axis="y") -> Field:
@@ -179,13 +177,13 @@ def taper(f, rate, axis="y") -> Field:
         s = 1.0 + k * q[i]
         return [c if j == i else c * s for j, c in enumerate(q)]
 
-    return Field(g, lambda: image_bounds(forward, f.bounds), None, f"{f.name}.taper({k:g})")
+    return Field(g, lambda: image_bounds(forward, f.bounds), f"{f.name}.taper({k:g})")
 
 
 def elongate(f, h) -> Field:
     """Stretch the solid by inserting a slab of half-width h (per axis) at its centre plane.
 
-    F(p - clamp(p, -h, h)): the map is 1-Lipschitz, so Lipschitz bounds survive.
+    F(p - clamp(p, -h, h)): the map is 1-Lipschitz, so distances stay distances.
     """
     f, hv = as_field(f), _vec3(h, "elongation")
     if np.any(hv < 0.0):
@@ -200,7 +198,7 @@ def elongate(f, h) -> Field:
         return None if fb is None else (tuple(np.asarray(fb[0]) - hv),
                                         tuple(np.asarray(fb[1]) + hv))
 
-    return Field(g, bounds, f.lipschitz, f"{f.name}.elongate")
+    return Field(g, bounds, f"{f.name}.elongate")
 
 
 def repeat(f, period, count=None) -> Field:
@@ -210,7 +208,7 @@ def repeat(f, period, count=None) -> Field:
     repeats forever.  Each point takes the min over its own cell's copy and the
     nearest neighbour per axis, which is the exact distance to all copies when
     the solid fits in its cell [-period/2, period/2], and keeps the field
-    continuous; the Lipschitz bound is kept only when that fit is known.
+    continuous.
     """
     f, c = as_field(f), _vec3(period, "repeat period")
     if np.any(c < 0.0) or np.all(c == 0.0):
@@ -236,17 +234,12 @@ def repeat(f, period, count=None) -> Field:
                     for j, (t, ci) in enumerate(zip((x, y, z), c, strict=True))]
         return fe.min(*(f(*q) for q in itertools.product(*per_axis)))
 
-    bounds, lip = None, None
-    fb = f.bounds if (f.lipschitz is not None or n is not None) else None
-    if fb is not None:
-        lo, hi = np.asarray(fb[0]), np.asarray(fb[1])
-        rep = c > 0.0
-        fits = bool(np.all((lo[rep] >= -c[rep] / 2) & (hi[rep] <= c[rep] / 2)))
-        lip = f.lipschitz if fits else None
-        if n is not None:
-            ext = np.where(rep, n * c, 0.0)
-            bounds = (tuple(lo - ext), tuple(hi + ext))
-    return Field(g, bounds, lip, f"{f.name}.repeat")
+    bounds = None
+    if n is not None and f.bounds is not None:
+        lo, hi = np.asarray(f.bounds[0]), np.asarray(f.bounds[1])
+        ext = np.where(c > 0.0, n * c, 0.0)
+        bounds = (tuple(lo - ext), tuple(hi + ext))
+    return Field(g, bounds, f"{f.name}.repeat")
 
 
 def shell(f, thickness) -> Field:
@@ -258,21 +251,18 @@ def shell(f, thickness) -> Field:
     def g(x, y, z):
         return fe.abs(f(x, y, z)) - t
 
-    return Field(g, None, f.lipschitz, f"{f.name}.shell({t:g})")
+    return Field(g, None, f"{f.name}.shell({t:g})")
 
 
 def displace(f, g, amount=1.0) -> Field:
     """F + amount * G: the surface moves by about -amount*G/|grad F| (G e.g. fray.noise)."""
     f, a = as_field(f), float(amount)
-    gl = NOISE_LIPSCHITZ if g is fe.noise else None
     gf = as_field(g, "the displacement")
-    gl = gl if gl is not None else gf.lipschitz
 
     def h(x, y, z):
         return f(x, y, z) + a * gf(x, y, z)
 
-    lip = None if f.lipschitz is None or gl is None else f.lipschitz + abs(a) * gl
-    return Field(h, None, lip, f"{f.name}.displace({gf.name})")
+    return Field(h, None, f"{f.name}.displace({gf.name})")
 
 
 def offset(f, d) -> Field:
@@ -282,7 +272,7 @@ def offset(f, d) -> Field:
     def g(x, y, z):
         return f(x, y, z) - d
 
-    return Field(g, (lambda: f.bounds) if d <= 0.0 else None, f.lipschitz,
+    return Field(g, (lambda: f.bounds) if d <= 0.0 else None,
                  f"{f.name}.offset({d:g})")
 
 
@@ -302,7 +292,7 @@ def threshold(f, level, inverse=False) -> Field:
         def g(x, y, z):
             return f(x, y, z) - lv
         b = (lambda: f.bounds) if lv <= 0.0 else None
-    return Field(g, b, f.lipschitz, f"{f.name}.threshold({lv:g})")
+    return Field(g, b, f"{f.name}.threshold({lv:g})")
 
 
 def _numeric(exprs, env):
@@ -363,4 +353,4 @@ def deform(f, forward_map, iterations=8) -> Field:
     def g(x, y, z):
         return f(*inverse(x, y, z))
 
-    return Field(g, lambda: image_bounds(forward_map, f.bounds), None, f"{f.name}.deform")
+    return Field(g, lambda: image_bounds(forward_map, f.bounds), f"{f.name}.deform")

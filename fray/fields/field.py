@@ -3,10 +3,9 @@
 The function stays an ordinary Python closure (the paper's style): calling a
 Field runs it on numbers, NumPy arrays or traced values alike.  What the
 renderer needs besides the function travels with it and is propagated by the
-combinators: a box known to contain the solid {F <= 0} (`bounds`) and a global
-Lipschitz bound (`lipschitz`; 1.0 for exact distances), so sphere tracing can
-take safe steps and the tracer can skip empty space.  Unknown is None, never a
-guess.
+combinators: a box known to contain the solid {F <= 0} (`bounds`), where the
+tracer isolates roots by interval arithmetic on the traced DAG (no distance
+property is assumed, so any field renders).  Unknown is None, never a guess.
 """
 
 from __future__ import annotations
@@ -17,8 +16,7 @@ import numpy as np
 
 from fray.expr import Expr, trace_scalar
 
-__all__ = ["Field", "as_field", "Bounds", "box_union", "box_intersection", "box_affine",
-           "combine_lipschitz"]
+__all__ = ["Field", "as_field", "Bounds", "box_union", "box_intersection", "box_affine"]
 
 Bounds = tuple[tuple[float, float, float], tuple[float, float, float]]
 
@@ -86,16 +84,8 @@ def box_affine(box: Bounds | None, matrix, offset=(0.0, 0.0, 0.0)) -> Bounds | N
     return tuple(img.min(axis=0).tolist()), tuple(img.max(axis=0).tolist())
 
 
-def combine_lipschitz(fields, factor=1.0):
-    """`factor` times the largest Lipschitz bound, or None if any is unknown."""
-    ls = [f.lipschitz for f in fields]
-    if any(v is None for v in ls):
-        return None
-    return factor * max(ls)
-
-
 def as_field(f, what="a field") -> Field:
-    """A Field from a Field or any callable of (x, y, z) (no bounds, unknown Lipschitz)."""
+    """A Field from a Field or any callable of (x, y, z) (no bounds)."""
     if isinstance(f, Field):
         return f
     if callable(f):
@@ -108,23 +98,18 @@ class Field:
 
     `bounds` is a box ((x0, y0, z0), (x1, y1, z1)) containing the whole solid
     {F <= 0}, or a function of no arguments computing it on first use (the
-    combinators pass those, so building a big scene stays cheap); `lipschitz`
-    a global bound on |grad F| (1.0 for exact distances); each None when
+    combinators pass those, so building a big scene stays cheap); None when
     unknown.  Wrapping a Field takes only its function.  Operators: `a | b`
     union, `a & b` intersection, `a - b` difference, `-a` complement.
     """
 
-    __slots__ = ("_fn", "_bounds", "_bounds_fn", "_lipschitz", "_name", "_expr", "_parts")
+    __slots__ = ("_fn", "_bounds", "_bounds_fn", "_name", "_expr", "_parts")
 
-    def __init__(self, fn, bounds=None, lipschitz=None, name=None):
+    def __init__(self, fn, bounds=None, name=None):
         if isinstance(fn, Field):
             fn = fn._fn
         if not callable(fn):
             raise TypeError(f"a Field wraps a function of (x, y, z), got {type(fn).__name__}")
-        if lipschitz is not None:
-            lipschitz = float(lipschitz)
-            if not (lipschitz > 0.0 and math.isfinite(lipschitz)):
-                raise ValueError(f"lipschitz must be a positive number, got {lipschitz}")
         if name is None:
             name = getattr(fn, "__name__", None) or type(fn).__name__
         set_ = object.__setattr__
@@ -132,14 +117,13 @@ class Field:
         lazy = callable(bounds)
         set_(self, "_bounds", _UNSET if lazy else _check_bounds(bounds))
         set_(self, "_bounds_fn", bounds if lazy else None)
-        set_(self, "_lipschitz", lipschitz)
         set_(self, "_name", _short(str(name)))
         set_(self, "_expr", None)
         set_(self, "_parts", None)  # (op, fields) of a variadic union/intersection
 
     def __setattr__(self, key, value):
-        raise AttributeError("a Field is immutable: use with_bounds(), with_lipschitz(), "
-                             "renamed() or the combinators to make a new one")
+        raise AttributeError("a Field is immutable: use with_bounds(), renamed() "
+                             "or the combinators to make a new one")
 
     # -- the function ------------------------------------------------------------
     def __call__(self, x, y=None, z=None):
@@ -160,10 +144,6 @@ class Field:
         return self._bounds
 
     @property
-    def lipschitz(self) -> float | None:
-        return self._lipschitz
-
-    @property
     def name(self) -> str:
         return self._name
 
@@ -175,22 +155,18 @@ class Field:
         return self._expr
 
     def __repr__(self):
-        return f"Field({self._name}, bounds={self.bounds}, lipschitz={self._lipschitz})"
+        return f"Field({self._name}, bounds={self.bounds})"
 
     # -- new fields with other metadata --------------------------------------------
     def _copy(self, **kw):
         own = self._bounds_fn if self._bounds is _UNSET else self._bounds
-        f = Field(self._fn, kw.get("bounds", own),
-                  kw.get("lipschitz", self._lipschitz), kw.get("name", self._name))
+        f = Field(self._fn, kw.get("bounds", own), kw.get("name", self._name))
         object.__setattr__(f, "_expr", self._expr)
         return f
 
     def with_bounds(self, bounds) -> Field:
         """The same field with a box known to contain its solid (None: unknown)."""
         return self._copy(bounds=bounds)
-
-    def with_lipschitz(self, lipschitz) -> Field:
-        return self._copy(lipschitz=lipschitz)
 
     def renamed(self, name: str) -> Field:
         return self._copy(name=name)

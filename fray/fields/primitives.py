@@ -1,7 +1,7 @@
-"""Primitive solids as fields: exact signed distances where they exist (lipschitz=1).
+"""Primitive solids as fields: exact signed distances where they exist.
 
-Exact distances let the tracer take the largest safe steps and let offsets and
-shells keep their meaning, so every primitive that has a closed-form distance
+Exact distances let offsets, shells and smooth blends keep their meaning (a
+fillet radius is a length), so every primitive that has a closed-form distance
 uses it; the ellipsoid (which has none) gets a proven 1-Lipschitz bound, and
 the paper's algebraic shapes are kept literally for porting its scenes.
 Parameters follow POV-Ray where it has the shape (cone{p0, r0, p1, r1},
@@ -113,7 +113,7 @@ def sphere(radius=1.0, center=(0.0, 0.0, 0.0)) -> Field:
         dx, dy, dz = x - c[0], y - c[1], z - c[2]
         return fe.sqrt(dx * dx + dy * dy + dz * dz) - r
 
-    return Field(f, _box_of(c, [r] * 3), 1.0, f"sphere(r={r:g})")
+    return Field(f, _box_of(c, [r] * 3), f"sphere(r={r:g})")
 
 
 def box(lo=(-1.0, -1.0, -1.0), hi=(1.0, 1.0, 1.0), radius=0.0) -> Field:
@@ -130,7 +130,7 @@ def box(lo=(-1.0, -1.0, -1.0), hi=(1.0, 1.0, 1.0), radius=0.0) -> Field:
         q = [fe.abs(p - ci) - bi for p, ci, bi in zip((x, y, z), c, b, strict=True)]
         return _pos_length(*q) + fe.min(fe.max(*q), 0.0) - r
 
-    return Field(f, _box_of(c, h), 1.0, "box" if r == 0 else f"box(round={r:g})")
+    return Field(f, _box_of(c, h), "box" if r == 0 else f"box(round={r:g})")
 
 
 def cylinder(radius=1.0, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
@@ -142,7 +142,7 @@ def cylinder(radius=1.0, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
         _, rho2 = _axial(x, y, z, c, u)
         return fe.sqrt(rho2) - r
 
-    return Field(f, None, 1.0, f"cylinder(r={r:g})")
+    return Field(f, None, f"cylinder(r={r:g})")
 
 
 def capped_cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0) -> Field:
@@ -162,7 +162,7 @@ def capped_cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0) -> Fiel
 
     e = _disc_extent(u, r)
     bounds = (tuple(np.minimum(a, b) - e), tuple(np.maximum(a, b) + e))
-    return Field(f, bounds, 1.0, f"capped_cylinder(r={r:g})")
+    return Field(f, bounds, f"capped_cylinder(r={r:g})")
 
 
 def cone(p0=(0.0, 0.0, 0.0), r0=1.0, p1=(0.0, 1.0, 0.0), r1=0.0) -> Field:
@@ -197,7 +197,7 @@ def cone(p0=(0.0, 0.0, 0.0), r0=1.0, p1=(0.0, 1.0, 0.0), r1=0.0) -> Field:
 
     lo = np.minimum(a - _disc_extent(u, ra), b - _disc_extent(u, rb))
     hi = np.maximum(a + _disc_extent(u, ra), b + _disc_extent(u, rb))
-    return Field(f, (tuple(lo), tuple(hi)), 1.0, f"cone(r0={ra:g}, r1={rb:g})")
+    return Field(f, (tuple(lo), tuple(hi)), f"cone(r0={ra:g}, r1={rb:g})")
 
 
 def torus(major=1.0, minor=0.25, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
@@ -212,7 +212,7 @@ def torus(major=1.0, minor=0.25, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
         return fe.sqrt(q * q + t * t) - small
 
     half = _disc_extent(u, big) + small
-    return Field(f, _box_of(c, half), 1.0, f"torus(R={big:g}, r={small:g})")
+    return Field(f, _box_of(c, half), f"torus(R={big:g}, r={small:g})")
 
 
 def plane(normal=(0.0, 1.0, 0.0), offset=0.0) -> Field:
@@ -222,7 +222,7 @@ def plane(normal=(0.0, 1.0, 0.0), offset=0.0) -> Field:
     def f(x, y, z):
         return _dot(n, (x, y, z)) - d
 
-    return Field(f, None, 1.0, "plane")
+    return Field(f, None, "plane")
 
 
 def capsule(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=0.5) -> Field:
@@ -242,11 +242,11 @@ def capsule(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=0.5) -> Field:
         return fe.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) - r
 
     bounds = (tuple(np.minimum(a, b) - r), tuple(np.maximum(a, b) + r))
-    return Field(f, bounds, 1.0, f"capsule(r={r:g})")
+    return Field(f, bounds, f"capsule(r={r:g})")
 
 
 def ellipsoid(radii=(1.0, 0.5, 0.25), center=(0.0, 0.0, 0.0)) -> Field:
-    """Axis-aligned ellipsoid; a proven distance *bound* (lipschitz=1), not exact.
+    """Axis-aligned ellipsoid; a proven distance *bound* , not exact.
 
     The ellipsoid has no closed-form distance.  For every non-empty subset S of
     the axes, (|(p_i/r_i)_S| - 1) * min_S r_i is 1-Lipschitz and <= 0 on the
@@ -275,7 +275,7 @@ def ellipsoid(radii=(1.0, 0.5, 0.25), center=(0.0, 0.0, 0.0)) -> Field:
                 terms.append((fe.sqrt(n2) - 1.0) * rmin)
         return fe.max(*terms)
 
-    return Field(f, _box_of(c, rad), 1.0, f"ellipsoid({', '.join(f'{r:g}' for r in rad)})")
+    return Field(f, _box_of(c, rad), f"ellipsoid({', '.join(f'{r:g}' for r in rad)})")
 
 
 def slab(axis="y", lo=-1.0, hi=1.0) -> Field:
@@ -289,7 +289,7 @@ def slab(axis="y", lo=-1.0, hi=1.0) -> Field:
     def f(x, y, z):
         return fe.abs(_dot(u, (x, y, z)) - mid) - half
 
-    return Field(f, None, 1.0, f"slab({lo:g}, {hi:g})")
+    return Field(f, None, f"slab({lo:g}, {hi:g})")
 
 
 def extruded_square(half=1.0) -> Field:
@@ -303,7 +303,7 @@ def extruded_square(half=1.0) -> Field:
     def f(x, y, z):
         return fe.max(fe.abs(x) - h, fe.abs(z) - h)
 
-    return Field(f, None, 1.0, "extruded_square")
+    return Field(f, None, "extruded_square")
 
 
 def quadric_cylinder(axis="x", radius=1.0) -> Field:
@@ -321,4 +321,4 @@ def quadric_cylinder(axis="x", radius=1.0) -> Field:
         a, b = (p for j, p in enumerate((x, y, z)) if j != i)
         return a * a + b * b - r2
 
-    return Field(f, None, None, f"quadric_cylinder({axis})")
+    return Field(f, None, f"quadric_cylinder({axis})")

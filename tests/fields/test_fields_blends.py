@@ -72,8 +72,6 @@ def test_bump_union_fills_the_crease():
         assert np.all(f(P)[u < 0] < 0)  # everything inside the union stays inside
         assert np.all(f(P)[u > 1.0] > 0)  # far away stays outside
         assert f.bounds is None
-        g = eval_points(compile_tape(gradient(f.expr)), P)
-        assert np.nanmax(np.linalg.norm(g, axis=0)) <= f.lipschitz
 
 
 def test_bump_intersection_rounds_the_edge():
@@ -111,7 +109,7 @@ def test_smooth_minima(kind):
         far = np.abs(a(P) - b(P)) >= k
         np.testing.assert_allclose(su[far], m[far], atol=1e-12)
     f = union(a, b, k)
-    assert f.lipschitz == 1.0 and f.bounds is None
+    assert f.bounds is None
     assert inter(a, b, k).bounds == (a & b).bounds and diff(a, b, k).bounds == a.bounds
     g = eval_points(compile_tape(gradient(f.expr)), P)
     assert np.nanmax(np.linalg.norm(g, axis=0)) <= 1.0 + 1e-9

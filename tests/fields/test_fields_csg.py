@@ -50,16 +50,15 @@ def test_variadic_and_plain_functions():
         A | 3.0  # noqa: B018
 
 
-def test_bounds_and_lipschitz_propagate():
+def test_bounds_propagate():
     u = A | B
-    assert u.bounds == ((-1.5, -1.0, -1.0), (1.5, 1.0, 1.0)) and u.lipschitz == 1.0
+    assert u.bounds == ((-1.5, -1.0, -1.0), (1.5, 1.0, 1.0))
     i = A & B
-    assert i.bounds == ((-0.5, -1.0, -1.0), (0.5, 1.0, 1.0)) and i.lipschitz == 1.0
+    assert i.bounds == ((-0.5, -1.0, -1.0), (0.5, 1.0, 1.0))
     assert (A - B).bounds == A.bounds
     assert (A | ff.plane()).bounds is None
     assert (A & ff.plane()).bounds == A.bounds
-    assert (-A).bounds is None and (-A).lipschitz == 1.0
-    assert (A | ff.quadric_cylinder("x")).lipschitz is None
+    assert (-A).bounds is None
     far = ff.sphere(0.1, (5, 0, 0))
     assert (A & far).bounds is None  # empty overlap: unknown rather than degenerate
 
@@ -88,16 +87,11 @@ def test_r_union_is_the_papers_formula():
         ff.r_union(A, B, -1.0)
 
 
-def test_r_function_lipschitz_factor():
-    assert ff.r_lipschitz_factor(0.0) == pytest.approx(2 + math.sqrt(2), rel=1e-5)
-    assert ff.r_lipschitz_factor(0.0) >= 2 + math.sqrt(2)
-    assert ff.r_lipschitz_factor(1.0) == pytest.approx(1.0, rel=1e-5)
+def test_r_function_gradient_bound():
     for alpha in (0.0, 0.5, -0.5):
-        f = ff.r_union(A, B, alpha)
-        assert f.bounds == (A | B).bounds
-        g = eval_points(compile_tape(gradient(f.expr)), P)
-        norm = np.linalg.norm(g, axis=0)
-        assert np.nanmax(norm) <= f.lipschitz
+        assert ff.r_union(A, B, alpha).bounds == (A | B).bounds
+    g = eval_points(compile_tape(gradient(ff.r_union(A, B).expr)), P)
+    assert np.nanmax(np.linalg.norm(g, axis=0)) <= 2 + math.sqrt(2) + 1e-9
     # equal fields deep inside reach the bound 2 + sqrt 2
     same = ff.r_union(A, A)
     assert same(-0.5, 0, 0) == pytest.approx((2 + math.sqrt(2)) * -1.0)

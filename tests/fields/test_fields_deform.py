@@ -36,7 +36,7 @@ def test_torsion_is_the_papers_formula():
     np.testing.assert_array_equal(screw(P), ref)
     np.testing.assert_array_equal(ff.torsion(p, ff.extruded_square())(P), ref)
     np.testing.assert_allclose(traced(screw, P), ref, rtol=1e-13, atol=1e-13)
-    assert screw.bounds is None and screw.lipschitz is None
+    assert screw.bounds is None
 
 
 @pytest.mark.parametrize("axis", ["x", "y", "z"])
@@ -60,7 +60,6 @@ def test_translate_rotate_scale():
     assert t(1, 2, 3) == -1.0 and t.bounds == ((0.0, 1.0, 2.0), (2.0, 3.0, 4.0))
     r = ff.sphere(0.5, (1, 0, 0)).rotate("z", 90)
     assert r(0, 1, 0) == pytest.approx(-0.5)  # right-handed: +x goes to +y
-    assert r.lipschitz == 1.0
     lo, hi = r.bounds
     np.testing.assert_allclose(lo, (-0.5, 0.5, -0.5), atol=1e-12)
     np.testing.assert_allclose(hi, (0.5, 1.5, 0.5), atol=1e-12)
@@ -74,7 +73,7 @@ def test_translate_rotate_scale():
     np.testing.assert_array_equal(squash(P)[clear] <= 0, level[clear] <= 1)
     A, B = P[:, :2500], P[:, 2500:]
     assert np.all(np.abs(squash(A) - squash(B)) <= np.linalg.norm(A - B, axis=0) + 1e-12)
-    assert squash.lipschitz == 1.0 and squash.bounds == ((-2.0, -1.0, -0.5), (2.0, 1.0, 0.5))
+    assert squash.bounds == ((-2.0, -1.0, -0.5), (2.0, 1.0, 0.5))
     assert s.scale(-1).bounds == s.bounds
     with pytest.raises(ValueError):
         s.scale(0)
@@ -108,7 +107,7 @@ def test_taper_and_elongate():
     assert_contains(t)
     e = ff.sphere(1.0).elongate((1, 0, 0))
     np.testing.assert_allclose(e(P), ff.capsule((-1, 0, 0), (1, 0, 0), 1.0)(P), atol=1e-12)
-    assert e.lipschitz == 1.0 and e.bounds == ((-2.0, -1.0, -1.0), (2.0, 1.0, 1.0))
+    assert e.bounds == ((-2.0, -1.0, -1.0), (2.0, 1.0, 1.0))
 
 
 def test_repeat_is_the_distance_to_all_copies():
@@ -119,24 +118,21 @@ def test_repeat_is_the_distance_to_all_copies():
     ref = np.min(np.linalg.norm(Q.T[:, None, :] - centres[None], axis=2), axis=1) - 0.3
     np.testing.assert_allclose(rep(Q), ref, atol=1e-12)
     np.testing.assert_allclose(traced(rep, Q), ref, atol=1e-12)
-    assert rep.lipschitz == 1.0 and rep.bounds is None
+    assert rep.bounds is None
     few = ff.repeat(s, (1.0, 0.0, 0.0), count=2)
     line = np.array([(i + 0.1, 0.0, 0.0) for i in range(-2, 3)])
     ref = np.min(np.linalg.norm(Q.T[:, None, :] - line[None], axis=2), axis=1) - 0.3
     np.testing.assert_allclose(few(Q), ref, atol=1e-12)
     np.testing.assert_allclose(few.bounds[0], (-2.2, -0.3, -0.3), atol=1e-12)
     np.testing.assert_allclose(few.bounds[1], (2.4, 0.3, 0.3), atol=1e-12)
-    assert ff.repeat(ff.sphere(0.8), 1.0).lipschitz is None  # copies overlap their cells
 
 
 def test_shell_displace_offset_threshold():
     s = ff.sphere(1.0)
     sh = s.shell(0.1)
-    assert sh(0, 0, 0) > 0 and sh(1.05, 0, 0) < 0 and sh.lipschitz == 1.0
+    assert sh(0, 0, 0) > 0 and sh(1.05, 0, 0) < 0
     d = s.displace(fe.noise, 0.1)
     np.testing.assert_allclose(d(P), s(P) + 0.1 * fe.noise(*P), atol=1e-15)
-    assert d.lipschitz == pytest.approx(1.0 + 0.1 * 4.0)
-    assert ff.displace(s, lambda x, y, z: x).lipschitz is None
     o = s.offset(0.5)
     assert o(1.4, 0, 0) < 0 and o.bounds is None
     assert s.offset(-0.5).bounds == s.bounds
@@ -167,7 +163,6 @@ def test_deform_inverts_a_map_with_known_inverse():
     np.testing.assert_allclose(warped(Q), ref, atol=1e-10)
     np.testing.assert_allclose(traced(warped, Q), ref, atol=1e-10)  # Newton in the tape
     assert_contains(warped)
-    assert warped.lipschitz is None
 
 
 def test_deform_by_a_twist_matches_twist():
@@ -193,4 +188,4 @@ def test_methods_mirror_functions():
     ]
     for a, b in pairs:
         np.testing.assert_array_equal(a(P), b(P))
-        assert a.bounds == b.bounds and a.lipschitz == b.lipschitz
+        assert a.bounds == b.bounds

@@ -23,7 +23,7 @@ def test_calls_on_numbers_arrays_vectors_and_traced_values():
 
 def test_wraps_any_function():
     f = ff.Field(lambda x, y, z: fe.max(fe.abs(x) - 1, fe.abs(z) - 1), name="bbox")
-    assert f.name == "bbox" and f.bounds is None and f.lipschitz is None
+    assert f.name == "bbox" and f.bounds is None
     assert f(0.5, 7.0, 0.0) == -0.5
     assert ff.as_field(f) is f
     g = ff.as_field(lambda x, y, z: x)
@@ -35,8 +35,8 @@ def test_wraps_any_function():
 
 
 def test_metadata_is_checked_and_immutable():
-    f = ff.Field(lambda x, y, z: x, bounds=((0, 0, 0), (1, 1, 1)), lipschitz=1)
-    assert f.bounds == ((0.0, 0.0, 0.0), (1.0, 1.0, 1.0)) and f.lipschitz == 1.0
+    f = ff.Field(lambda x, y, z: x, bounds=((0, 0, 0), (1, 1, 1)))
+    assert f.bounds == ((0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
     with pytest.raises(AttributeError):
         f.bounds = None
     with pytest.raises(AttributeError):
@@ -44,12 +44,9 @@ def test_metadata_is_checked_and_immutable():
     for bad in [((0, 0), (1, 1)), ((1, 0, 0), (0, 1, 1)), ((0, 0, np.inf), (1, 1, 1)), 3]:
         with pytest.raises(ValueError):
             ff.Field(lambda x, y, z: x, bounds=bad)
-    for bad in (0.0, -1.0, np.inf):
-        with pytest.raises(ValueError):
-            ff.Field(lambda x, y, z: x, lipschitz=bad)
-    g = f.with_bounds(None).with_lipschitz(2.0).renamed("g")
-    assert (g.bounds, g.lipschitz, g.name) == (None, 2.0, "g")
-    assert f.bounds is not None and f.lipschitz == 1.0  # the original is unchanged
+    g = f.with_bounds(None).renamed("g")
+    assert (g.bounds, g.name) == (None, "g")
+    assert f.bounds is not None  # the original is unchanged
     assert g.fn is f.fn
 
 

@@ -76,7 +76,6 @@ def test_sphere_values():
     assert s(1, 0, 0) == -2.0
     assert s(4, 0, 0) == 1.0
     assert s(1, 0, 2) == 0.0
-    assert s.lipschitz == 1.0
     assert s.bounds == ((-1.0, -2.0, -2.0), (3.0, 2.0, 2.0))
 
 
@@ -148,7 +147,7 @@ def test_extruded_square_is_the_papers_bbox():
     P = cloud()
     e = ff.extruded_square()
     np.testing.assert_array_equal(e(P), np.maximum(np.abs(P[0]) - 1, np.abs(P[2]) - 1))
-    assert e.bounds is None and e.lipschitz == 1.0
+    assert e.bounds is None
     q = ff.quadric_cylinder("x")
     np.testing.assert_array_equal(q(P), P[1] * P[1] + P[2] * P[2] - 1)  # the paper's cylx
 
@@ -202,7 +201,7 @@ def test_ellipsoid_is_a_proven_bound():
     assert e(0.1 + 3.0, 0, 0) == pytest.approx(1.5)  # exact along the axes
     A, B = P[:, :5000], P[:, 5000:10000]
     assert np.all(np.abs(e(A) - e(B)) <= np.linalg.norm(A - B, axis=0) * (1 + 1e-12))
-    assert e.lipschitz == 1.0 and e.bounds == ((-1.4, -0.6, -0.3), (1.6, 0.6, 0.3))
+    assert e.bounds == ((-1.4, -0.6, -0.3), (1.6, 0.6, 0.3))
 
 
 @pytest.mark.parametrize("make", [
