@@ -7,11 +7,14 @@ point from floats, a whole grid of points from arrays, or a DAG under tracing.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import functions as fn
 
-__all__ = ["Vec", "dot", "cross", "length", "normalize", "rotate", "AX", "AY", "AZ"]
+__all__ = ["Vec", "dot", "cross", "length", "normalize", "rotate", "to_radians", "as_vec3", "AX",
+           "AY", "AZ"]
 
 
 class Vec:
@@ -95,8 +98,8 @@ class Vec:
     def normalize(self):
         return normalize(self)
 
-    def rotate(self, axis, angle):
-        return rotate(self, axis, angle)
+    def rotate(self, axis, angle=None, *, radians=None):
+        return rotate(self, axis, angle, radians=radians)
 
     def to_array(self) -> np.ndarray:
         """Components stacked on the last axis: (..., 3) float64."""
@@ -123,8 +126,17 @@ def normalize(a):
     return a / length(a)
 
 
-def rotate(v, axis, angle):
-    """Rotate v about `axis` (through the origin) by `angle` radians (Rodrigues)."""
+def rotate(v, axis, angle=None, *, radians=None):
+    """Rotate v about `axis` (through the origin) by `angle` degrees (Rodrigues).
+
+    Degrees, like every angle a scene types (POV-Ray's and Blender's habit);
+    an angle computed in radians (phi of a revolution, rate times distance)
+    goes in as `radians=`, unconverted, so no rounding is added to it.
+    """
+    if (angle is None) == (radians is None):
+        raise TypeError("rotate takes an angle in degrees or radians=, exactly one")
+    if radians is None:
+        radians = to_radians(angle)
     v = Vec.of(v)
     k = Vec.of(axis)
     n = np.sqrt(float(k.x) ** 2 + float(k.y) ** 2 + float(k.z) ** 2) if _numeric(k) else None
@@ -134,8 +146,32 @@ def rotate(v, axis, angle):
         k = k / n
     else:
         k = normalize(k)
-    c, s = fn.cos(angle), fn.sin(angle)
+    c, s = fn.cos(radians), fn.sin(radians)
     return v * c + cross(k, v) * s + k * (dot(k, v) * (1.0 - c))
+
+
+def to_radians(degrees):
+    """degrees * (pi/180) on a number, an array or a traced value: math.radians' rounding,
+    so 90 gives exactly pi/2."""
+    return degrees * (math.pi / 180.0)
+
+
+def as_vec3(p, what: str, scalar: bool = False) -> np.ndarray:
+    """A finite numeric 3-vector as a (3,) float array, checked once at construction.
+
+    Why one function: every constructor (knots, centres, axes, offsets) should
+    reject the same bad input with the same message.  `scalar=True` lets a
+    number stand for (n, n, n) (uniform scale factors, periods).
+    """
+    try:
+        a = np.asarray(tuple(p) if isinstance(p, Vec) else p, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be a 3-vector of numbers, got {p!r}") from None
+    if scalar and a.shape == ():
+        a = np.full(3, float(a))
+    if a.shape != (3,) or not np.isfinite(a).all():
+        raise ValueError(f"{what} must be a finite 3-vector, got {p!r}")
+    return a
 
 
 def _numeric(v: Vec) -> bool:

@@ -59,6 +59,7 @@ from .primitives import (
     cylinder,
     ellipsoid,
     extruded_square,
+    infinite_cylinder,
     plane,
     quadric_cylinder,
     slab,
@@ -69,8 +70,8 @@ from .primitives import (
 __all__ = [
     "Field", "Bounds", "as_field",
     # primitives
-    "sphere", "box", "cylinder", "capped_cylinder", "cone", "torus", "plane", "capsule",
-    "ellipsoid", "slab", "extruded_square", "quadric_cylinder",
+    "sphere", "box", "cylinder", "infinite_cylinder", "capped_cylinder", "cone", "torus", "plane",
+    "capsule", "ellipsoid", "slab", "extruded_square", "quadric_cylinder",
     # CSG and R-functions
     "union", "intersection", "difference", "complement", "r_union", "r_intersection",
     "r_difference",

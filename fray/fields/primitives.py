@@ -12,26 +12,25 @@ from __future__ import annotations
 
 import itertools
 import math
+import numbers
 
 import numpy as np
 
 from fray import expr as fe
+from fray._compat import deprecated
+from fray.expr.vec import as_vec3
 
 from .field import Field
 
-__all__ = ["sphere", "box", "cylinder", "capped_cylinder", "cone", "torus", "plane", "capsule",
-           "ellipsoid", "slab", "extruded_square", "quadric_cylinder"]
+__all__ = ["sphere", "box", "cylinder", "infinite_cylinder", "capped_cylinder", "cone", "torus",
+           "plane", "capsule", "ellipsoid", "slab", "extruded_square", "quadric_cylinder"]
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 
 
 def _vec3(v, what) -> np.ndarray:
-    a = np.asarray(v, dtype=np.float64)
-    if a.shape == ():
-        a = np.full(3, float(a))
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{what} must be a finite 3-vector, got {v!r}")
-    return a
+    """A 3-vector, or a number standing for (n, n, n)."""
+    return as_vec3(v, what, scalar=True)
 
 
 def _positive(v, what, allow_zero=False) -> float:
@@ -104,8 +103,16 @@ def _disc_extent(u, r):
     return r * np.sqrt(np.maximum(1.0 - u * u, 0.0))
 
 
-def sphere(radius=1.0, center=(0.0, 0.0, 0.0)) -> Field:
-    """|p - c| - r."""
+def sphere(center=(0.0, 0.0, 0.0), radius=1.0) -> Field:
+    """|p - c| - r; (center, radius) as POV-Ray's sphere{center, r} and the mesh sphere.
+
+    The old order sphere(radius, center) is recognised by its number first and still
+    works, with a DeprecationWarning.
+    """
+    if isinstance(center, numbers.Real):
+        deprecated("fray.fields.sphere(radius, center): write sphere(center, radius)")
+        old_center = (0.0, 0.0, 0.0) if isinstance(radius, numbers.Real) else radius
+        center, radius = old_center, center
     r = _positive(radius, "sphere radius")
     c = _vec3(center, "sphere center")
 
@@ -133,7 +140,7 @@ def box(lo=(-1.0, -1.0, -1.0), hi=(1.0, 1.0, 1.0), radius=0.0) -> Field:
     return Field(f, _box_of(c, h), "box" if r == 0 else f"box(round={r:g})")
 
 
-def cylinder(radius=1.0, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
+def infinite_cylinder(radius=1.0, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
     """Infinite cylinder around the line through `center` along `axis`."""
     r = _positive(radius, "cylinder radius")
     u, c = _unit(axis), _vec3(center, "cylinder center")
@@ -142,16 +149,31 @@ def cylinder(radius=1.0, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
         _, rho2 = _axial(x, y, z, c, u)
         return fe.sqrt(rho2) - r
 
-    return Field(f, None, f"cylinder(r={r:g})")
+    return Field(f, None, f"infinite_cylinder(r={r:g})")
 
 
-def capped_cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0) -> Field:
-    """Cylinder from `p0` to `p1` with flat caps (POV-Ray's cylinder{p0, p1, r}); exact."""
+def cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0, *, axis=None,
+             center=None) -> Field:
+    """Cylinder from `p0` to `p1` with flat caps, POV-Ray's cylinder{p0, p1, r}; exact.
+
+    Same arguments as the mesh `cylinder`.  The 0.1 infinite cylinder(radius, axis,
+    center) is now `infinite_cylinder`; called that old way (a number first, or
+    axis=/center=) it still gives the infinite one, with a DeprecationWarning.
+    """
+    if isinstance(p0, numbers.Real) or axis is not None or center is not None:
+        deprecated("fray.fields.cylinder(radius, axis, center) is now infinite_cylinder(...)")
+        if isinstance(p0, numbers.Real):  # the old positional order (radius, axis, center)
+            axis = axis or (p1 if isinstance(p1, str) or tuple(p1) != (0.0, 1.0, 0.0) else "y")
+            center = center if center is not None else (
+                (0.0, 0.0, 0.0) if isinstance(radius, numbers.Real) else radius)
+            radius = p0
+        return infinite_cylinder(radius, axis or "y",
+                                 (0.0, 0.0, 0.0) if center is None else center)
     a, b = _vec3(p0, "cylinder end"), _vec3(p1, "cylinder end")
     r = _positive(radius, "cylinder radius")
     length = float(np.linalg.norm(b - a))
     if length == 0.0:
-        raise ValueError("capped_cylinder needs two distinct end points")
+        raise ValueError("cylinder needs two distinct end points")
     u, half = (b - a) / length, 0.5 * length
 
     def f(x, y, z):
@@ -162,7 +184,13 @@ def capped_cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0) -> Fiel
 
     e = _disc_extent(u, r)
     bounds = (tuple(np.minimum(a, b) - e), tuple(np.maximum(a, b) + e))
-    return Field(f, bounds, f"capped_cylinder(r={r:g})")
+    return Field(f, bounds, f"cylinder(r={r:g})")
+
+
+def capped_cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0) -> Field:
+    """Deprecated name of `cylinder` (which is now the capped one)."""
+    deprecated("fray.fields.capped_cylinder is now cylinder(p0, p1, radius)")
+    return cylinder(p0, p1, radius)
 
 
 def cone(p0=(0.0, 0.0, 0.0), r0=1.0, p1=(0.0, 1.0, 0.0), r1=0.0) -> Field:
@@ -258,7 +286,7 @@ def ellipsoid(radii=(1.0, 0.5, 0.25), center=(0.0, 0.0, 0.0)) -> Field:
         raise ValueError(f"ellipsoid radii must be > 0, got {rad.tolist()}")
     c = _vec3(center, "ellipsoid center")
     if np.all(rad == rad[0]):
-        return sphere(float(rad[0]), c).renamed(f"ellipsoid({rad[0]:g})")
+        return sphere(c, float(rad[0])).renamed(f"ellipsoid({rad[0]:g})")
     subsets = [s for k in (1, 2, 3) for s in itertools.combinations(range(3), k)]
 
     def f(x, y, z):

@@ -21,7 +21,7 @@ from fray.expr.kernels import eval_points
 from fray.expr.node import is_expr, substitute, var
 from fray.expr.tape import compile_tape
 from fray.expr.trace import describe, trace_vector
-from fray.expr.vec import Vec
+from fray.expr.vec import Vec, as_vec3, to_radians
 from fray.expr.vec import rotate as _vrotate
 
 __all__ = [
@@ -57,14 +57,8 @@ def as_points(v, shape, who: str) -> np.ndarray:
 
 
 def _vec3(p, who: str) -> Vec:
-    """A finite numeric 3-vector (knots, axes, offsets), checked once at construction."""
-    try:
-        a = np.asarray(tuple(Vec.of(p)), dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{who} must be a 3-vector of numbers, got {p!r}") from None
-    if a.shape != (3,) or not np.isfinite(a).all():
-        raise ValueError(f"{who} must be a finite 3-vector, got {p!r}")
-    return Vec(*(float(c) for c in a))
+    """A finite numeric 3-vector (knots, axes, offsets) as a Vec of floats."""
+    return Vec(*(float(c) for c in as_vec3(p, who)))
 
 
 def _axis(ax, who: str) -> Vec:
@@ -370,12 +364,20 @@ def translate(obj, v):
     return Vec.of(obj) + v
 
 
-def rotate(obj, axis, angle):
-    """obj rotated about `axis` (through the origin) by `angle` radians."""
+def rotate(obj, axis, angle=None, *, radians=None):
+    """obj rotated about `axis` (through the origin) by `angle` degrees (or `radians=`)."""
     axis = _axis(axis, f"rotate({getattr(obj, 'name', 'point')})")
+    rad = _radians(angle, radians, "rotate")
     if isinstance(obj, Lifted):
-        return obj.map(lambda p: _vrotate(p, axis, angle))
-    return _vrotate(obj, axis, angle)
+        return obj.map(lambda p: _vrotate(p, axis, radians=rad))
+    return _vrotate(obj, axis, radians=rad)
+
+
+def _radians(degrees, radians, who):
+    """The one angle given, in radians (converted once, not per point)."""
+    if (degrees is None) == (radians is None):
+        raise TypeError(f"{who} takes an angle in degrees or radians=, exactly one")
+    return to_radians(degrees) if radians is None else radians
 
 
 def scale(obj, k):
@@ -397,12 +399,13 @@ def transl1(cv, ax, a) -> Curve:
     return Curve(f, cv.domain, cv.closed, getattr(cv, "name", None), cv.creases)
 
 
-def crotate(cv, ax, angle) -> Curve:
-    """cv rotated about the axis ax by a fixed angle."""
+def crotate(cv, ax, angle=None, *, radians=None) -> Curve:
+    """The paper's crotate: cv rotated about the axis ax by `angle` degrees (or `radians=`)."""
     ax = _axis(ax, f"crotate({getattr(cv, 'name', 'curve')})")
+    rad = _radians(angle, radians, "crotate")
 
     def f(t):
-        return _vrotate(cv(t), ax, angle)
+        return _vrotate(cv(t), ax, radians=rad)
 
     return Curve(f, cv.domain, cv.closed, getattr(cv, "name", None), cv.creases)
 

@@ -10,16 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from fray._compat import deprecated
+from fray.expr.vec import as_vec3
 from fray.geometry.mesh import Mesh
 
 __all__ = ["triangle", "quad", "plane", "box", "sphere", "cylinder", "cone"]
-
-
-def _vec3(p, what: str) -> np.ndarray:
-    a = np.asarray(p, dtype=np.float64)
-    if a.shape != (3,) or not np.isfinite(a).all():
-        raise ValueError(f"{what} must be a finite 3-vector, got {p!r}")
-    return a
 
 
 def _basis(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -47,7 +42,7 @@ def _flat(vertices: np.ndarray, faces, uv, name: str) -> Mesh:
 
 def triangle(a, b, c, name: str = "triangle") -> Mesh:
     """One flat triangle; its front side is where a, b, c appear counter-clockwise."""
-    v = np.stack([_vec3(a, "a"), _vec3(b, "b"), _vec3(c, "c")])
+    v = np.stack([as_vec3(a, "a"), as_vec3(b, "b"), as_vec3(c, "c")])
     return _flat(v, [[0, 1, 2]], [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], name)
 
 
@@ -57,7 +52,7 @@ def quad(p0, p1, p2, p3, name: str = "quad") -> Mesh:
     The normal is that of the diagonals, so a slightly non-planar quad still shades as
     one face. uv runs (0,0) (1,0) (1,1) (0,1) around the corners.
     """
-    v = np.stack([_vec3(p, f"p{i}") for i, p in enumerate((p0, p1, p2, p3))])
+    v = np.stack([as_vec3(p, f"p{i}") for i, p in enumerate((p0, p1, p2, p3))])
     n = np.cross(v[2] - v[0], v[3] - v[1])
     length = np.linalg.norm(n)
     if not length > 1e-300:
@@ -66,18 +61,26 @@ def quad(p0, p1, p2, p3, name: str = "quad") -> Mesh:
     return Mesh(v, [[0, 1, 2], [0, 2, 3]], np.broadcast_to(n / length, (4, 3)), uv, name=name)
 
 
-def plane(center=(0.0, 0.0, 0.0), normal=(0.0, 1.0, 0.0), size: float = 100.0,
-          name: str = "plane") -> Mesh:
-    """A square of side ``size`` facing ``normal``: a stand-in for an infinite plane.
+def plane(normal=(0.0, 1.0, 0.0), offset: float = 0.0, size: float = 100.0,
+          name: str = "plane", *, center=None) -> Mesh:
+    """POV-Ray's plane{normal, offset} (the points p with n.p = offset, n normalised) as a
+    square of side ``size`` centred at offset * n, facing ``normal``.
 
-    Kept finite because a BVH needs bounds; make it large compared with the scene.
+    The same arguments as `fray.fields.plane`.  Kept finite because a BVH needs
+    bounds; make it large compared with the scene.  The 0.1 keyword ``center=``
+    (a point of the plane, then also the square's centre) still works, with a
+    DeprecationWarning.
     """
-    c = _vec3(center, "center")
-    n = _vec3(normal, "normal")
+    n = as_vec3(normal, "normal")
     length = np.linalg.norm(n)
     if not length > 0 or not size > 0:
         raise ValueError(f"{name}: needs a non-zero normal and size > 0")
     n = n / length
+    if center is not None:
+        deprecated("fray.geometry.primitives.plane(center=c): write plane(normal, offset)")
+        c = as_vec3(center, "center")
+    else:
+        c = float(offset) * n
     t, b = _basis(n)
     h = 0.5 * float(size)
     return quad(c - h * t - h * b, c + h * t - h * b, c + h * t + h * b, c - h * t + h * b,
@@ -86,7 +89,7 @@ def plane(center=(0.0, 0.0, 0.0), normal=(0.0, 1.0, 0.0), size: float = 100.0,
 
 def box(lo, hi, name: str = "box") -> Mesh:
     """An axis-aligned box, flat-shaded: 24 vertices (4 per face), 12 triangles."""
-    lo, hi = _vec3(lo, "lo"), _vec3(hi, "hi")
+    lo, hi = as_vec3(lo, "lo"), as_vec3(hi, "hi")
     if not (hi > lo).all():
         raise ValueError(f"{name}: needs lo < hi on every axis, got lo={lo}, hi={hi}")
     corners = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=np.float64)
@@ -130,7 +133,7 @@ def sphere(center=(0.0, 0.0, 0.0), radius: float = 1.0, segments: int = 64, ring
     degenerate quads, and texture coordinates don't shear there. The seam column
     is duplicated so u runs 0 to 1.
     """
-    c = _vec3(center, "center")
+    c = as_vec3(center, "center")
     if not radius > 0 or segments < 3 or rings < 2:
         raise ValueError(f"{name}: needs radius > 0, segments >= 3, rings >= 2")
     # Interior rings: i = 1 .. rings-1 from the bottom; v = i / rings.
@@ -194,7 +197,7 @@ def cone(p0, r0: float, p1, r1: float, segments: int = 64, caps: bool = True,
     ``caps=False``, POV-Ray's ``open``) are flat discs with flat normals. Side uv: u
     around from the basis tangent, v from 0 at p0 to 1 at p1.
     """
-    p0, p1 = _vec3(p0, "p0"), _vec3(p1, "p1")
+    p0, p1 = as_vec3(p0, "p0"), as_vec3(p1, "p1")
     r0, r1 = float(r0), float(r1)
     axis = p1 - p0
     h = float(np.linalg.norm(axis))

@@ -10,17 +10,31 @@ are periodic (seams to weld) and which boundary rows collapse to a point
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
-from fray.expr import AX, AZ, Vec, cross, dot, exp, is_expr, normalize
+from fray._compat import deprecated
+from fray.expr import AX, AZ, Vec, cross, dot, is_expr, normalize
 from fray.expr import rotate as _vrotate
 from fray.expr.trace import describe
 
-from .curves import TWO_PI, Curve, Lifted, _axis, as_points, circle, crotate, derivative, transl1
+from .curves import (
+    TWO_PI,
+    Curve,
+    Lifted,
+    _axis,
+    _vec3,
+    as_points,
+    circle,
+    crotate,
+    derivative,
+    transl1,
+    translate,
+)
 
 __all__ = [
-    "Surface", "revol", "extrude", "torus", "sphere", "intpol", "coons", "deform", "seashell",
+    "Surface", "revol", "extrude", "torus", "sphere", "intpol", "coons", "deform",
     "tube", "tube_frame", "POLES",
 ]
 
@@ -97,7 +111,7 @@ def revol(cv: Curve, ax) -> Surface:
     ax = _axis(ax, f"revol({cv.name!r})")
 
     def f(s, phi):
-        return _vrotate(cv(s), ax, phi)
+        return _vrotate(cv(s), ax, radians=phi)
 
     poles = () if cv.closed else tuple(
         p for p, t in zip(("s0", "s1"), cv.domain, strict=True) if _on_axis(cv, t, ax))
@@ -116,22 +130,33 @@ def extrude(cv: Curve, ax) -> Surface:
                    cv.creases)
 
 
-def torus(rr=2.0, r=1.0) -> Surface:
-    """The paper's torus about z: a circle turned upright, moved out by rr, revolved."""
-    if not (float(rr) > 0 and float(r) > 0):
-        raise ValueError(f"torus: radii must be positive, got rr={rr!r}, r={r!r}")
-    gen = transl1(crotate(circle(r), AX, math.pi / 2), AX, float(rr))
+def torus(major=2.0, minor=1.0) -> Surface:
+    """The paper's torus(rr, r) about z: a circle turned upright, moved out by the major
+    radius, revolved (arguments as POV-Ray's torus{major, minor} and fray.fields.torus)."""
+    if not (float(major) > 0 and float(minor) > 0):
+        raise ValueError(f"torus: radii must be positive, got {major!r}, {minor!r}")
+    gen = transl1(crotate(circle(minor), AX, 90), AX, float(major))
     sf = revol(gen, AZ)
     return Surface(sf.fn, sf.s_range, sf.t_range, sf.closed, sf.poles, "torus", sf.creases)
 
 
-def sphere(r=1.0) -> Surface:
-    """Sphere about the origin: a half circle (pole to pole, in the xz plane) revolved about z."""
-    if not float(r) > 0:
-        raise ValueError(f"sphere: radius must be positive, got {r!r}")
-    half = crotate(circle(r), AX, math.pi / 2)
+def sphere(center=(0.0, 0.0, 0.0), radius=1.0) -> Surface:
+    """A half circle (pole to pole, in the xz plane) revolved about z, moved to `center`.
+
+    (center, radius) as POV-Ray's sphere{center, r} and the other two spheres;
+    the old sphere(r) still works, with a DeprecationWarning.
+    """
+    if isinstance(center, numbers.Real):
+        deprecated("fray.geometry.surfaces.sphere(r): write sphere(radius=r)")
+        center, radius = (0.0, 0.0, 0.0), center
+    c = _vec3(center, "sphere: center")
+    if not float(radius) > 0:
+        raise ValueError(f"sphere: radius must be positive, got {radius!r}")
+    half = crotate(circle(radius), AX, 90)
     arc = Curve(half.fn, (-math.pi / 2, math.pi / 2), False, "half circle")
     sf = revol(arc, AZ)
+    if any(tuple(c)):
+        sf = translate(sf, c)
     return Surface(sf.fn, sf.s_range, sf.t_range, sf.closed, sf.poles, "sphere")
 
 
@@ -176,25 +201,6 @@ def coons(c0: Curve, c1: Curve, d0: Curve, d1: Curve) -> Surface:
 def deform(sf: Surface, df) -> Surface:
     """The paper's deform: every point of sf moved by the point function df."""
     return sf.map(df, f"deform({sf.name})")
-
-
-def seashell(generator: Curve, kappa=0.2, turns=3.0, axis=AZ) -> Surface:
-    """Fig. 7: generator(s) rotated about `axis` by phi and scaled by exp(kappa * phi).
-
-    phi runs over [-2 pi turns, 0], so the generator as given is the mouth and the
-    whorls shrink towards the origin, the apex (a pole at t0 when kappa > 0).
-    """
-    ax = _axis(axis, f"seashell({generator.name!r})")
-    kappa = float(kappa)
-    if not float(turns) > 0:
-        raise ValueError(f"seashell: turns must be positive, got {turns!r}")
-
-    def f(s, phi):
-        return _vrotate(generator(s), ax, phi) * exp(kappa * phi)
-
-    poles = ("t0",) if kappa > 0 else ()
-    return Surface(f, generator.domain, (-TWO_PI * float(turns), 0.0), (generator.closed, False),
-                   poles, "seashell", generator.creases)
 
 
 # -- tubes ----------------------------------------------------------------------------------

@@ -16,7 +16,7 @@ __all__ = ["studio"]
 def studio(objects, eye=(0.0, 2.0, 8.0), target=(0.0, 0.5, 0.0), fov=40.0, ground=0.0,
            soft=True):
     """A Scene showing `objects` from `eye`, on a matte ground at height `ground`."""
-    floor = obj(plane(center=(0.0, ground, 0.0), size=400.0), matte((0.72, 0.7, 0.66)),
+    floor = obj(plane((0.0, 1.0, 0.0), ground, size=400.0), matte((0.72, 0.7, 0.66)),
                 name="ground")
     key = (sphere_light((-5.0, 9.0, 6.0), 0.8, intensity=110.0, samples=12) if soft
            else point_light((-5.0, 9.0, 6.0), intensity=110.0))

@@ -59,7 +59,7 @@ def test_ricci_on_surface_one_fields():
 
 
 def test_bump_union_fills_the_crease():
-    a, b = ff.sphere(1.0, (-0.9, 0, 0)), ff.sphere(1.0, (0.9, 0, 0))
+    a, b = ff.sphere((-0.9, 0, 0), 1.0), ff.sphere((0.9, 0, 0), 1.0)
     crease = (0.0, 0.5, 0.0)  # outside both spheres, near their intersection circle
     assert min(a(*crease), b(*crease)) > 0
     bu = ff.bump_union(a, b, 0.3, 0.5, 0.5)
@@ -94,7 +94,7 @@ def test_smooth_minima(kind):
     union = getattr(ff, f"{kind}_union")
     inter = getattr(ff, f"{kind}_intersection")
     diff = getattr(ff, f"{kind}_difference")
-    a, b, k = ff.sphere(1.0, (-0.8, 0, 0)), ff.sphere(1.0, (0.8, 0, 0)), 0.4
+    a, b, k = ff.sphere((-0.8, 0, 0), 1.0), ff.sphere((0.8, 0, 0), 1.0), 0.4
     m = np.minimum(a(P), b(P))
     su = union(a, b, k)(P)
     gap = k / 4 if kind == "smooth" else k * math.log(2)

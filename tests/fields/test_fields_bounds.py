@@ -19,19 +19,19 @@ def capped_blend():
 
 
 CASES = {
-    "sphere": ff.sphere(1.0),
+    "sphere": ff.sphere(radius=1.0),
     "torus": ff.torus(1.0, 0.25),
     "moved box": ff.box((0, 0, 0), (1, 2, 0.5)).rotate((1, 1, 0), 40).translate((3, -2, 1)),
     "capped blend": capped_blend(),
     "paper blend": ff.threshold(ff.paper_blend(
         ff.quadric_cylinder("x") & ff.slab("x", -2, 2),
         ff.quadric_cylinder("y") & ff.slab("y", -2, 2), 1.7), 2.0),
-    "smooth union": ff.smooth_union(ff.sphere(0.5, (-1, 0, 0)), ff.sphere(0.7, (1, 0.5, 0)), 0.5),
-    "noisy sphere": ff.sphere(1.0).displace(fe.noise, 0.3),
+    "smooth union": ff.smooth_union(ff.sphere((-1, 0, 0), 0.5), ff.sphere((1, 0.5, 0), 0.7), 0.5),
+    "noisy sphere": ff.sphere(radius=1.0).displace(fe.noise, 0.3),
     # far from the axis, intervals of cos(p y) over big cells cannot exclude a twist: its
     # own bounds come from the forward map (see deform tests), here a smaller start cube
     "twisted box": ff.twist(ff.box((-0.3, -1.5, -0.6), (0.3, 1.5, 0.6)), 1.2).with_bounds(None),
-    "R-union with bump": ff.bump_union(ff.sphere(1, (-0.8, 0, 0)), ff.sphere(1, (0.8, 0, 0)),
+    "R-union with bump": ff.bump_union(ff.sphere((-0.8, 0, 0), 1), ff.sphere((0.8, 0, 0), 1),
                                        0.3, 0.5, 0.5),
 }
 
@@ -59,13 +59,13 @@ def test_derived_box_contains_the_solid(name):
 
 
 def test_tight_for_a_unit_sphere():
-    lo, hi = ff.derive_bounds(ff.sphere(1.0))
+    lo, hi = ff.derive_bounds(ff.sphere(radius=1.0))
     assert np.all(np.array(lo) <= -1.0) and np.all(np.array(hi) >= 1.0)
     assert np.all(np.array(lo) >= -1.02) and np.all(np.array(hi) <= 1.02)
 
 
 def test_accepts_exprs_functions_and_start_boxes():
-    s = ff.sphere(1.0, (5, 5, 5))
+    s = ff.sphere((5, 5, 5), 1.0)
     a = ff.derive_bounds(s.expr)
     b = ff.derive_bounds(s.fn, start=((0, 0, 0), (10, 10, 10)))
     np.testing.assert_allclose(a, b, atol=0.05)
@@ -74,8 +74,9 @@ def test_accepts_exprs_functions_and_start_boxes():
     np.testing.assert_allclose(derived, s.bounds, atol=0.05)
 
 
-@pytest.mark.parametrize("f", [ff.cylinder(), ff.plane(), -ff.sphere(1.0), ff.extruded_square(),
-                               ff.repeat(ff.sphere(0.3), 2.0)])
+@pytest.mark.parametrize("f", [ff.infinite_cylinder(), ff.plane(), -ff.sphere(radius=1.0),
+                               ff.extruded_square(),
+                               ff.repeat(ff.sphere(radius=0.3), 2.0)])
 def test_unbounded_fields_raise(f):
     with pytest.raises(ff.UnboundedFieldError, match="give it bounds=") as info:
         ff.derive_bounds(f)
@@ -84,7 +85,7 @@ def test_unbounded_fields_raise(f):
 
 
 def test_empty_field_raises():
-    empty = ff.intersection(ff.sphere(0.5, (-2, 0, 0)), ff.sphere(0.5, (2, 0, 0)))
+    empty = ff.intersection(ff.sphere((-2, 0, 0), 0.5), ff.sphere((2, 0, 0), 0.5))
     with pytest.raises(ff.EmptyFieldError):
         ff.derive_bounds(empty)
 

@@ -12,8 +12,8 @@ from fray.expr import compile_tape, gradient
 from fray.expr.kernels import eval_points
 
 RNG = np.random.default_rng(11)
-A = ff.sphere(1.0, (-0.5, 0, 0))
-B = ff.sphere(1.0, (0.5, 0, 0))
+A = ff.sphere((-0.5, 0, 0), 1.0)
+B = ff.sphere((0.5, 0, 0), 1.0)
 P = RNG.uniform(-2.5, 2.5, size=(3, 20000))
 
 
@@ -33,7 +33,7 @@ def test_min_max_semantics_by_sign():
 
 
 def test_variadic_and_plain_functions():
-    C = ff.sphere(0.5, (0, 1, 0))
+    C = ff.sphere((0, 1, 0), 0.5)
     np.testing.assert_array_equal(ff.union(A, B, C)(P), np.minimum(np.minimum(A(P), B(P)), C(P)))
     np.testing.assert_array_equal(ff.difference(A, B, C)(P),
                                   np.maximum(np.maximum(A(P), -B(P)), -C(P)))
@@ -59,7 +59,7 @@ def test_bounds_propagate():
     assert (A | ff.plane()).bounds is None
     assert (A & ff.plane()).bounds == A.bounds
     assert (-A).bounds is None
-    far = ff.sphere(0.1, (5, 0, 0))
+    far = ff.sphere((5, 0, 0), 0.1)
     assert (A & far).bounds is None  # empty overlap: unknown rather than degenerate
 
 
@@ -99,7 +99,7 @@ def test_r_function_gradient_bound():
 
 def test_long_chains_of_unions_stay_flat():
     """reduce(operator.or_, parts) must not nest 1000 closures (Python's recursion limit)."""
-    parts = [ff.sphere(0.4, (i, 0, 0)) for i in range(1000)]
+    parts = [ff.sphere((i, 0, 0), 0.4) for i in range(1000)]
     u = functools.reduce(operator.or_, parts)
     assert u.bounds == ((-0.4, -0.4, -0.4), (999.4, 0.4, 0.4))
     Q = RNG.uniform(-1, 1000, size=(3, 500)) * np.array([[1], [0.001], [0.001]])

@@ -55,10 +55,10 @@ def test_twist_turns_cross_sections(axis):
 
 
 def test_translate_rotate_scale():
-    s = ff.sphere(1.0)
+    s = ff.sphere(radius=1.0)
     t = s.translate((1, 2, 3))
     assert t(1, 2, 3) == -1.0 and t.bounds == ((0.0, 1.0, 2.0), (2.0, 3.0, 4.0))
-    r = ff.sphere(0.5, (1, 0, 0)).rotate("z", 90)
+    r = ff.sphere((1, 0, 0), 0.5).rotate("z", 90)
     assert r(0, 1, 0) == pytest.approx(-0.5)  # right-handed: +x goes to +y
     lo, hi = r.bounds
     np.testing.assert_allclose(lo, (-0.5, 0.5, -0.5), atol=1e-12)
@@ -66,7 +66,7 @@ def test_translate_rotate_scale():
     b = ff.box((0, 0, 0), (2, 1, 1)).rotate((1, 1, 1), 33)
     assert_contains(b)
     big = s.scale(2.0)
-    np.testing.assert_allclose(big(P), ff.sphere(2.0)(P), atol=1e-12)  # still a distance
+    np.testing.assert_allclose(big(P), ff.sphere(radius=2.0)(P), atol=1e-12)  # still a distance
     squash = s.scale((2, 1, 0.5))
     level = (P[0] / 2) ** 2 + P[1] ** 2 + (P[2] / 0.5) ** 2
     clear = np.abs(level - 1) > 1e-9
@@ -100,18 +100,18 @@ def test_bend_keeps_lengths_along_the_axis():
 
 
 def test_taper_and_elongate():
-    c = ff.capped_cylinder((0, 0, 0), (0, 2, 0), 1.0)
+    c = ff.cylinder((0, 0, 0), (0, 2, 0), 1.0)
     t = ff.taper(c, -0.25, "y")  # radius 1 at y = 0 down to 0.5 at y = 2
     assert t(0.99, 0.01, 0) < 0 < t(1.01, 0.01, 0)
     assert t(0.49, 1.99, 0) < 0 < t(0.51, 1.99, 0)
     assert_contains(t)
-    e = ff.sphere(1.0).elongate((1, 0, 0))
+    e = ff.sphere(radius=1.0).elongate((1, 0, 0))
     np.testing.assert_allclose(e(P), ff.capsule((-1, 0, 0), (1, 0, 0), 1.0)(P), atol=1e-12)
     assert e.bounds == ((-2.0, -1.0, -1.0), (2.0, 1.0, 1.0))
 
 
 def test_repeat_is_the_distance_to_all_copies():
-    s = ff.sphere(0.3, (0.1, 0, 0))
+    s = ff.sphere((0.1, 0, 0), 0.3)
     rep = ff.repeat(s, (1.0, 0.0, 1.0))
     centres = np.array([(i + 0.1, 0.0, k) for i in range(-6, 7) for k in range(-6, 7)])
     Q = RNG.uniform(-3, 3, size=(3, 3000))
@@ -128,7 +128,7 @@ def test_repeat_is_the_distance_to_all_copies():
 
 
 def test_shell_displace_offset_threshold():
-    s = ff.sphere(1.0)
+    s = ff.sphere(radius=1.0)
     sh = s.shell(0.1)
     assert sh(0, 0, 0) > 0 and sh(1.05, 0, 0) < 0
     d = s.displace(fe.noise, 0.1)

@@ -10,7 +10,7 @@ from fray.expr.kernels import eval_points
 
 
 def test_calls_on_numbers_arrays_vectors_and_traced_values():
-    f = ff.sphere(1.0)
+    f = ff.sphere(radius=1.0)
     assert f(3.0, 0.0, 0.0) == 2.0
     P = np.array([[0.0, 2.0], [0.0, 0.0], [0.0, 0.0]])
     np.testing.assert_array_equal(f(P), [-1.0, 1.0])
@@ -51,11 +51,11 @@ def test_metadata_is_checked_and_immutable():
 
 
 def test_names_nest_but_stay_short():
-    f = ff.sphere(1.0)
+    f = ff.sphere(radius=1.0)
     for _ in range(50):
-        f = f | ff.sphere(0.5).translate((1, 0, 0))
+        f = f | ff.sphere(radius=0.5).translate((1, 0, 0))
     assert len(f.name) <= 120
-    assert "sphere" in repr(ff.sphere(1.0))
+    assert "sphere" in repr(ff.sphere(radius=1.0))
 
 
 def test_traced_field_errors_name_the_construct():
@@ -67,7 +67,7 @@ def test_traced_field_errors_name_the_construct():
 
 
 def _zoo():
-    s, b = ff.sphere(1.0), ff.box((-1, -0.5, -0.5), (1, 0.5, 0.5), 0.1)
+    s, b = ff.sphere(radius=1.0), ff.box((-1, -0.5, -0.5), (1, 0.5, 0.5), 0.1)
     return {
         "screw": ff.torsion(1.4, ff.extruded_square()),
         "blend": ff.blend(ff.quadric_cylinder("x"), ff.quadric_cylinder("y"), 1.7),

@@ -54,12 +54,12 @@ def cloud(n=4000, scale=3.0):
 
 
 EXACT = {
-    "sphere": ff.sphere(1.3, (0.2, -0.1, 0.3)),
+    "sphere": ff.sphere((0.2, -0.1, 0.3), 1.3),
     "box": ff.box((-1, -0.5, -0.7), (1.2, 0.5, 0.9)),
     "rounded box": ff.box((-1, -1, -1), (1, 0.5, 1), radius=0.3),
-    "cylinder": ff.cylinder(0.7, (1, 2, 0.5), (0.1, 0.2, 0.3)),
-    "capped cylinder": ff.capped_cylinder((0, -1, 0), (0, 1, 0), 0.8),
-    "tilted capped cylinder": ff.capped_cylinder((-1, -0.5, 0.2), (1, 1, -0.3), 0.6),
+    "cylinder": ff.infinite_cylinder(0.7, (1, 2, 0.5), (0.1, 0.2, 0.3)),
+    "capped cylinder": ff.cylinder((0, -1, 0), (0, 1, 0), 0.8),
+    "tilted capped cylinder": ff.cylinder((-1, -0.5, 0.2), (1, 1, -0.3), 0.6),
     "cone": ff.cone((0, -1, 0), 1.0, (0, 1, 0), 0.3),
     "tilted cone": ff.cone((0.5, -1, 0), 0.2, (-0.5, 1, 1), 0.9),
     "pointed cone": ff.cone((0, 0, 0), 1.0, (0, 0, 2), 0.0),
@@ -72,7 +72,7 @@ EXACT = {
 
 
 def test_sphere_values():
-    s = ff.sphere(2.0, (1, 0, 0))
+    s = ff.sphere((1, 0, 0), 2.0)
     assert s(1, 0, 0) == -2.0
     assert s(4, 0, 0) == 1.0
     assert s(1, 0, 2) == 0.0
@@ -126,7 +126,7 @@ def test_infinite_cylinder_and_torus():
     rho = np.hypot(P[0], P[2])
     np.testing.assert_allclose(EXACT["torus"](P), np.hypot(rho - 1.2, P[1]) - 0.3, atol=1e-12)
     assert EXACT["torus"].bounds == ((-1.5, -0.3, -1.5), (1.5, 0.3, 1.5))
-    assert ff.cylinder().bounds is None
+    assert ff.infinite_cylinder().bounds is None
 
 
 def test_plane_slab_capsule():
@@ -205,12 +205,34 @@ def test_ellipsoid_is_a_proven_bound():
 
 
 @pytest.mark.parametrize("make", [
-    lambda: ff.sphere(-1), lambda: ff.box((0, 0, 0), (1, 0, 1)),
+    lambda: ff.sphere(radius=-1), lambda: ff.box((0, 0, 0), (1, 0, 1)),
     lambda: ff.box(radius=2), lambda: ff.cone((0, 0, 0), 0, (0, 1, 0), 0),
-    lambda: ff.capped_cylinder((0, 0, 0), (0, 0, 0)), lambda: ff.torus(1, 0),
-    lambda: ff.cylinder(axis="w"), lambda: ff.slab("x", 1, 0), lambda: ff.plane((0, 0, 0)),
-    lambda: ff.ellipsoid((1, 0, 1)), lambda: ff.sphere(1, (0, 0)),
+    lambda: ff.cylinder((0, 0, 0), (0, 0, 0)), lambda: ff.torus(1, 0),
+    lambda: ff.infinite_cylinder(axis="w"), lambda: ff.slab("x", 1, 0),
+    lambda: ff.plane((0, 0, 0)),
+    lambda: ff.ellipsoid((1, 0, 1)), lambda: ff.sphere((0, 0), 1),
 ])
 def test_bad_parameters_are_rejected(make):
     with pytest.raises(ValueError):
         make()
+
+
+def test_old_spellings_warn_and_mean_what_they_meant():
+    """0.1's sphere(radius, center), cylinder(radius, axis, center) and capped_cylinder."""
+    P = RNG.uniform(-2, 2, (3, 500))
+    with pytest.warns(DeprecationWarning, match="sphere"):
+        old = ff.sphere(0.8, (0, 1.2, 0))
+    np.testing.assert_array_equal(old(P), ff.sphere((0, 1.2, 0), 0.8)(P))
+    assert old.bounds == ff.sphere((0, 1.2, 0), 0.8).bounds
+    with pytest.warns(DeprecationWarning, match="sphere"):
+        np.testing.assert_array_equal(ff.sphere(0.5)(P), ff.sphere(radius=0.5)(P))
+    inf = ff.infinite_cylinder(0.3, "x", (0, 1, 0))
+    for call in (lambda: ff.cylinder(0.3, "x", (0, 1, 0)),
+                 lambda: ff.cylinder(radius=0.3, axis="x", center=(0, 1, 0))):
+        with pytest.warns(DeprecationWarning, match="infinite_cylinder"):
+            np.testing.assert_array_equal(call()(P), inf(P))
+    with pytest.warns(DeprecationWarning, match="infinite_cylinder"):
+        np.testing.assert_array_equal(ff.cylinder(0.3)(P), ff.infinite_cylinder(0.3)(P))
+    with pytest.warns(DeprecationWarning, match="capped_cylinder"):
+        capped = ff.capped_cylinder((0, 0, 0), (0, 2, 0), 0.5)
+    np.testing.assert_array_equal(capped(P), ff.cylinder((0, 0, 0), (0, 2, 0), 0.5)(P))

@@ -7,6 +7,7 @@ import pytest
 
 from fray.expr import AX, AY, AZ, Vec, compile_tape, trace_vector, var
 from fray.expr import cos as fcos
+from fray.expr import rotate as vrotate
 from fray.expr.kernels import eval_points
 from fray.geometry.curves import (
     Curve,
@@ -181,11 +182,28 @@ def test_transforms():
     np.testing.assert_allclose(translate(c, (0, 0, 2)).points(t), p + [0, 0, 2])
     np.testing.assert_allclose(scale(c, 3).points(t), 3 * p)
     np.testing.assert_allclose(scale(c, (1, 2, 3)).points(t), p * [1, 2, 3])
-    r = rotate(c, AX, math.pi / 2).points(t)  # y goes to z
+    r = rotate(c, AX, 90).points(t)  # y goes to z
     np.testing.assert_allclose(r, np.stack([p[:, 0], 0 * t, p[:, 1]], 1), atol=1e-12)
-    np.testing.assert_allclose(crotate(c, AX, math.pi / 2).points(t), r, atol=1e-12)
+    np.testing.assert_allclose(crotate(c, AX, 90).points(t), r, atol=1e-12)
     np.testing.assert_allclose(transl1(c, AY, 2.5).points(t), p + [0, 2.5, 0])
     assert transl1(c, AY, 1).closed
+
+
+def test_angles_are_degrees_unless_given_as_radians():
+    """Degrees as typed (90 is exactly pi/2 after conversion); radians= passes through."""
+    c, t = circle(1.0), np.linspace(0, 6, 7)
+    for f in (rotate, crotate):
+        np.testing.assert_array_equal(f(c, AZ, 90).points(t),
+                                      f(c, AZ, radians=math.pi / 2).points(t))
+        np.testing.assert_allclose(f(c, AZ, 180).points(t), -c.points(t) * [1, 1, -1],
+                                   atol=1e-12)
+        with pytest.raises(TypeError, match="exactly one"):
+            f(c, AZ, 90, radians=1.0)
+        with pytest.raises(TypeError, match="exactly one"):
+            f(c, AZ)
+    assert vrotate(Vec(1.0, 0.0, 0.0), AZ, 90).y == 1.0
+    np.testing.assert_allclose(tuple(vrotate((1.0, 0.0, 0.0), AZ, 30)),
+                               (math.sqrt(3) / 2, 0.5, 0.0), atol=1e-15)
 
 
 def test_derivatives_are_exact_and_compose():

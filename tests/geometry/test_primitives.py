@@ -13,7 +13,7 @@ PRIMITIVES = {
     "triangle": lambda: triangle((0, 0, 0), (1, 0, 0), (0, 1, 0)),
     "quad": lambda: quad((0, 0, 0), (2, 0, 0), (2, 1, 0), (0, 1, 0)),
     "plane": lambda: plane(),
-    "plane-tilted": lambda: plane((1, 2, 3), (1, -2, 0.5), 7.0),
+    "plane-tilted": lambda: plane((1, -2, 0.5), 1.5, 7.0),
     "plane-x": lambda: plane(normal=(1, 0, 0), size=3.0),
     "box": lambda: box((-1, -2, -3), (1, 2, 3)),
     "sphere": lambda: sphere((1, 2, 3), 2.0, segments=32, rings=16),
@@ -154,12 +154,20 @@ def test_cone_caps_are_flat():
 
 
 def test_plane_orientation_and_size():
-    m = plane(center=(0, -1, 0), normal=(0, 2, 0), size=10.0)
+    m = plane((0, 2, 0), -1.0, size=10.0)  # POV-Ray's plane{2*y, -1}: the plane y = -1
     np.testing.assert_allclose(m.normals, np.tile([0, 1, 0], (4, 1)))
     lo, hi = m.bounds()
     np.testing.assert_allclose(lo, [-5, -1, -5])
     np.testing.assert_allclose(hi, [5, -1, 5])
     assert m.area() == pytest.approx(100.0)
+    n = np.array([1.0, -2.0, 0.5]) / np.linalg.norm([1.0, -2.0, 0.5])
+    np.testing.assert_allclose(plane((1, -2, 0.5), 1.5).vertices @ n, 1.5)  # n.p = offset
+
+
+def test_plane_center_keyword_is_deprecated_but_works():
+    with pytest.warns(DeprecationWarning, match="plane"):
+        m = plane(center=(0, -1, 0), normal=(0, 2, 0), size=10.0)
+    np.testing.assert_array_equal(m.vertices, plane((0, 1, 0), -1.0, size=10.0).vertices)
 
 
 def test_triangle_and_quad_keep_given_winding():

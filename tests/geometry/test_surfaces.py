@@ -15,12 +15,12 @@ from fray.geometry.surfaces import (
     extrude,
     intpol,
     revol,
-    seashell,
     sphere,
     torus,
     tube,
     tube_frame,
 )
+from fray.scene.loader import load_scene
 
 S = np.linspace(0, 2 * math.pi, 7)[:, None]
 T = np.linspace(0, 2 * math.pi, 5)[None, :]
@@ -44,13 +44,13 @@ def test_revol_rotates_the_generator():
     gen = catrom([(1, 0, 0), (1.5, 0, 1), (0.7, 0, 2)])
     sf = revol(gen, AY)
     s, phi = 0.7, 1.3
-    expect = vrotate(gen(s), AY, phi)
+    expect = vrotate(gen(s), AY, radians=phi)
     np.testing.assert_allclose(tuple(sf(s, phi)), tuple(expect), atol=1e-12)
     assert sf.closed == (False, True)
 
 
 def test_sphere_radius_and_poles():
-    sf = sphere(1.5)
+    sf = sphere(radius=1.5)
     p = sf.points(np.linspace(*sf.s_range, 9)[:, None], T)
     np.testing.assert_allclose(np.linalg.norm(p, axis=-1), 1.5)
     assert sf.poles == {"s0", "s1"}
@@ -60,7 +60,7 @@ def test_extrude_intpol_deform():
     c = circle(1.0)
     ex = extrude(c, (0, 0, 2))
     np.testing.assert_allclose(ex.points(S, 0.5), c.points(S) + [0, 0, 1])
-    top = crotate(circle(0.5), AZ, 1.0) + (0, 0, 1)
+    top = crotate(circle(0.5), AZ, radians=1.0) + (0, 0, 1)
     ip = intpol(c, top)
     np.testing.assert_allclose(ip.points(S, 0.0), c.points(S))
     np.testing.assert_allclose(ip.points(S, 1.0), top.points(S))
@@ -71,7 +71,7 @@ def test_extrude_intpol_deform():
 
 
 def test_surface_arithmetic():
-    a, b = torus(2, 1), sphere(1)
+    a, b = torus(2, 1), sphere(radius=1)
     s, t = np.linspace(0, 1, 5), np.linspace(0, 2, 5)
     np.testing.assert_allclose((a + b).points(s, t), a.points(s, t) + b.points(s, t))
     np.testing.assert_allclose((2 * a - (1, 0, 0)).points(s, t), 2 * a.points(s, t) - [1, 0, 0])
@@ -94,17 +94,17 @@ def test_coons_interpolates_its_four_sides():
 
 
 def test_seashell_is_the_rotated_scaled_generator():
-    gen = crotate(circle(0.5), AX, math.pi / 2) + (1, 0, -1)
-    sf = seashell(gen, 0.15, 4, AZ)
+    """The sea-shell of scenes/seashell.py, built by its own five-line closure."""
+    gen = crotate(circle(0.5), AX, 90) + (1, 0, -1)
+    sf, _ = load_scene("seashell", {"gen": gen, "kappa": 0.15, "turns": 4}, entry="seashell")
     s, phi = 1.1, -3.7
-    expect = vrotate(gen(s), AZ, phi) * math.exp(0.15 * phi)
+    expect = vrotate(gen(s), AZ, radians=phi) * math.exp(0.15 * phi)
     np.testing.assert_allclose(tuple(sf(s, phi)), tuple(expect), atol=1e-12)
     assert sf.t_range == (-8 * math.pi, 0.0) and sf.poles == {"t0"}
 
 
 def test_zero_length_axes_are_rejected():
-    for make in (lambda: revol(circle(1), (0, 0, 0)), lambda: extrude(circle(1), (0, 0, 0)),
-                 lambda: seashell(circle(1), 0.1, 2, (0, 0, 0))):
+    for make in (lambda: revol(circle(1), (0, 0, 0)), lambda: extrude(circle(1), (0, 0, 0))):
         with pytest.raises(ValueError, match="circle.*axis has zero length"):
             make()
     with pytest.raises(ValueError, match="s_range"):
@@ -163,3 +163,12 @@ def test_tube_places_the_generator_in_the_frame():
         expect = k.points(t) + u * gp[:, :1] + v * gp[:, 1:2] + tg * gp[:, 2:]
         np.testing.assert_allclose(sf.points(s, t), expect, atol=1e-7)
         assert sf.closed == (True, True) and sf.creases == (0.0, 1.0, 2.0, 3.0)
+
+
+def test_sphere_takes_center_and_radius_like_the_other_spheres():
+    s, t = np.linspace(-1.5, 1.5, 5), np.linspace(0, 6, 5)
+    base = sphere(radius=2.0).points(s, t)
+    np.testing.assert_allclose(sphere((1, 2, 3), 2.0).points(s, t), base + [1, 2, 3])
+    with pytest.warns(DeprecationWarning, match="sphere"):
+        old = sphere(2.0)
+    np.testing.assert_array_equal(old.points(s, t), base)

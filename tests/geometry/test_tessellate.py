@@ -7,9 +7,9 @@ import pytest
 
 from fray.expr import AZ, Vec, sqrt
 from fray.geometry.curves import circle, crotate, on_surface, polyline, square
-from fray.geometry.examples import EXAMPLES
-from fray.geometry.surfaces import Surface, revol, seashell, sphere, torus, tube
+from fray.geometry.surfaces import Surface, revol, sphere, torus, tube
 from fray.geometry.tessellate import tessellate
+from fray.scene.loader import load_scene
 
 R, r = 2.0, 0.7
 TORUS_AREA, TORUS_VOLUME = 4 * math.pi**2 * R * r, 2 * math.pi**2 * R * r * r
@@ -48,13 +48,13 @@ def test_torus_area_and_volume_within_half_a_percent(res):
 
 
 def test_sphere_area_and_volume_within_half_a_percent():
-    m = tessellate(sphere(1.5), resolution=(64, 128))
+    m = tessellate(sphere(radius=1.5), resolution=(64, 128))
     assert m.area() == pytest.approx(SPHERE_AREA, rel=5e-3)
     assert m.volume() == pytest.approx(SPHERE_VOLUME, rel=5e-3)
 
 
 @pytest.mark.parametrize("surface,area,volume", [
-    (torus(R, r), TORUS_AREA, TORUS_VOLUME), (sphere(1.5), SPHERE_AREA, SPHERE_VOLUME)])
+    (torus(R, r), TORUS_AREA, TORUS_VOLUME), (sphere(radius=1.5), SPHERE_AREA, SPHERE_VOLUME)])
 def test_errors_converge_quadratically(surface, area, volume):
     errs = []
     for n in (16, 32, 64, 128):
@@ -76,7 +76,7 @@ def test_torus_mesh_is_closed_and_welded():
 
 def test_sphere_poles_collapse_and_the_mesh_is_closed():
     st = {}
-    m = tessellate(sphere(1.5), resolution=(24, 32), stats=st)
+    m = tessellate(sphere(radius=1.5), resolution=(24, 32), stats=st)
     assert st["poles"] == ["s0", "s1"]
     assert m.n_vertices == 23 * 32 + 2
     assert np.all(edge_counts(m) == 2)
@@ -168,9 +168,10 @@ def test_square_tube_is_sharp_and_closed():
 
 
 def test_seashell_apex_collapses():
-    gen = crotate(circle(0.6), (1, 0, 0), math.pi / 2) + (1.0, 0.0, -1.5)
+    gen = crotate(circle(0.6), (1, 0, 0), 90) + (1.0, 0.0, -1.5)
     st = {}
-    m = tessellate(seashell(gen, 0.1, 6, AZ), resolution=(24, 300), stats=st)
+    shell, _ = load_scene("seashell", {"gen": gen, "kappa": 0.1, "turns": 6}, entry="seashell")
+    m = tessellate(shell, resolution=(24, 300), stats=st)
     assert "t0" in st["poles"] and m.n_vertices == 24 * 300 + 1
     assert_consistent(m, strict=False)
 
@@ -216,9 +217,13 @@ def test_bad_surfaces():
         tessellate(scalar, resolution=4)
 
 
-@pytest.mark.parametrize("name", sorted(EXAMPLES))
-def test_examples_build(name):
-    m = EXAMPLES[name]()
-    assert m.n_faces > 1000 and np.isfinite(m.vertices).all()
-    if m.normals is not None:
+@pytest.mark.parametrize("name", ["seashell", "deformed_sphere", "knot", "surfaces"])
+def test_paper_scene_surfaces_tessellate_cleanly(name):
+    """Every parametric surface of the paper's scenes, at the scene's own resolution."""
+    scene, _ = load_scene(name)
+    surfaces = [o for o in scene.objects if isinstance(o.shape, Surface)]
+    assert surfaces
+    for o in surfaces:
+        m = tessellate(o.shape, resolution=o.resolution)
+        assert m.n_faces > 1000 and np.isfinite(m.vertices).all()
         assert_consistent(m, strict=name != "seashell")
