@@ -11,7 +11,6 @@ iterations unrolled into the traced DAG.  Bounds follow the forward map
 from __future__ import annotations
 
 import itertools
-import math
 
 import numpy as np
 
@@ -19,6 +18,7 @@ from fray import expr as fe
 from fray.expr import derivative, is_expr, substitute, trace_vector
 from fray.expr.node import nodes_in_order
 from fray.expr.scalar import apply_numpy
+from fray.scene.transform import rotation_matrix as _rotation_matrix
 
 from .bounds import image_bounds
 from .field import Field, as_field, box_affine
@@ -57,11 +57,9 @@ def translate(f, v) -> Field:
 
 
 def rotation_matrix(axis, degrees) -> np.ndarray:
-    """Right-handed rotation by `degrees` about `axis` (Rodrigues), tiny entries zeroed."""
-    k = _unit(axis)
-    a = math.radians(float(degrees))
-    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    m = np.eye(3) + math.sin(a) * kx + (1.0 - math.cos(a)) * (kx @ kx)
+    """The objects' rotation (fray.scene.transform) with tiny entries zeroed, so a quarter
+    turn about a coordinate axis traces as a permutation (small DAGs); axis may be 'x'."""
+    m = _rotation_matrix(_unit(axis), float(degrees))
     m[np.abs(m) < 1e-15] = 0.0
     return m
 
@@ -296,7 +294,11 @@ def threshold(f, level, inverse=False) -> Field:
 
 
 def _numeric(exprs, env):
-    """Evaluate expressions on numbers/arrays with fray's NumPy semantics."""
+    """Evaluate expressions on numbers/arrays with fray's NumPy semantics.
+
+    Not the numba tape (`eval_points`): its exp and pow round differently (measured up
+    to 2 ulp), and the numeric field must agree with calling the plain closure.
+    """
     memo = {}
     for node in nodes_in_order(exprs):
         if node.op == "var":

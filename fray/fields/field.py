@@ -10,11 +10,10 @@ property is assumed, so any field renders).  Unknown is None, never a guess.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from fray.expr import Expr, trace_scalar
+from fray.scene.transform import check_box, transform_box
 
 __all__ = ["Field", "as_field", "Bounds", "box_union", "box_intersection", "box_affine"]
 
@@ -30,21 +29,7 @@ def _short(name: str) -> str:
 
 
 def _check_bounds(bounds) -> Bounds | None:
-    if bounds is None:
-        return None
-    try:
-        lo, hi = bounds
-        lo = tuple(float(c) for c in lo)
-        hi = tuple(float(c) for c in hi)
-    except (TypeError, ValueError):
-        raise ValueError(
-            f"bounds must be ((x0, y0, z0), (x1, y1, z1)), got {bounds!r}") from None
-    if len(lo) != 3 or len(hi) != 3:
-        raise ValueError(f"bounds must have two 3-vectors, got {bounds!r}")
-    if not all(math.isfinite(c) for c in lo + hi) or any(
-            h < l for l, h in zip(lo, hi, strict=True)):
-        raise ValueError(f"bounds need finite corners with lo <= hi, got {bounds!r}")
-    return lo, hi
+    return None if bounds is None else check_box(bounds)
 
 
 def box_union(boxes) -> Bounds | None:
@@ -60,15 +45,15 @@ def box_union(boxes) -> Bounds | None:
 def box_intersection(boxes) -> Bounds | None:
     """Common part of the known boxes (unknown ones do not restrict); None if none known.
 
-    An empty overlap (an empty solid) also gives None: the box is then unknown
-    rather than degenerate, and `derive_bounds` reports the emptiness.
+    An empty or flat overlap (an empty solid) also gives None: the box is then
+    unknown rather than degenerate, and `derive_bounds` reports the emptiness.
     """
     known = [b for b in boxes if b is not None]
     if not known:
         return None
     lo = tuple(max(b[0][i] for b in known) for i in range(3))
     hi = tuple(min(b[1][i] for b in known) for i in range(3))
-    if any(h < l for l, h in zip(lo, hi, strict=True)):
+    if any(h <= l for l, h in zip(lo, hi, strict=True)):
         return None
     return lo, hi
 
@@ -77,11 +62,10 @@ def box_affine(box: Bounds | None, matrix, offset=(0.0, 0.0, 0.0)) -> Bounds | N
     """Box around the image of `box` under p -> matrix @ p + offset (its 8 corners)."""
     if box is None:
         return None
-    m = np.asarray(matrix, dtype=np.float64)
-    lo, hi = np.asarray(box[0]), np.asarray(box[1])
-    corners = np.array([[(hi if (k >> i) & 1 else lo)[i] for i in range(3)] for k in range(8)])
-    img = corners @ m.T + np.asarray(offset, dtype=np.float64)
-    return tuple(img.min(axis=0).tolist()), tuple(img.max(axis=0).tolist())
+    m = np.eye(4)
+    m[:3, :3], m[:3, 3] = matrix, offset
+    lo, hi = transform_box(m, *box)
+    return tuple(lo.tolist()), tuple(hi.tolist())
 
 
 def as_field(f, what="a field") -> Field:

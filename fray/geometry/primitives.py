@@ -8,11 +8,14 @@ so their normals stay flat.
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 
 from fray._compat import deprecated
 from fray.expr.vec import as_vec3
 from fray.geometry.mesh import Mesh
+from fray.scene.transform import check_box
 
 __all__ = ["triangle", "quad", "plane", "box", "sphere", "cylinder", "cone"]
 
@@ -67,10 +70,13 @@ def plane(normal=(0.0, 1.0, 0.0), offset: float = 0.0, size: float = 100.0,
     square of side ``size`` centred at offset * n, facing ``normal``.
 
     The same arguments as `fray.fields.plane`.  Kept finite because a BVH needs
-    bounds; make it large compared with the scene.  The 0.1 keyword ``center=``
-    (a point of the plane, then also the square's centre) still works, with a
-    DeprecationWarning.
+    bounds; make it large compared with the scene.  0.1's spelling plane(center,
+    normal) (a vector second) or ``center=`` (a point of the plane, then also the
+    square's centre) still works, with a DeprecationWarning.
     """
+    if not isinstance(offset, numbers.Real):  # 0.1's positional plane(center, normal, ...)
+        deprecated("fray.geometry.primitives.plane(center, normal): write plane(normal, offset)")
+        normal, center = offset, normal
     n = as_vec3(normal, "normal")
     length = np.linalg.norm(n)
     if not length > 0 or not size > 0:
@@ -89,9 +95,7 @@ def plane(normal=(0.0, 1.0, 0.0), offset: float = 0.0, size: float = 100.0,
 
 def box(lo, hi, name: str = "box") -> Mesh:
     """An axis-aligned box, flat-shaded: 24 vertices (4 per face), 12 triangles."""
-    lo, hi = as_vec3(lo, "lo"), as_vec3(hi, "hi")
-    if not (hi > lo).all():
-        raise ValueError(f"{name}: needs lo < hi on every axis, got lo={lo}, hi={hi}")
+    lo, hi = (np.array(c) for c in check_box((lo, hi), f"{name}: corners"))
     corners = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=np.float64)
     vertices = np.empty((6, 4, 3))
     normals = np.zeros((6, 4, 3))

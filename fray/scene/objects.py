@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .materials import Material
-from .transform import rotation, scaling, translation
+from .transform import check_box, rotation, scaling, translation
 
 __all__ = ["Object", "Group", "Implicit", "implicit", "obj", "group"]
 
@@ -33,11 +33,7 @@ def implicit(field, bounds=None, name=None) -> Implicit:
     if not callable(field):
         raise TypeError(f"implicit() needs a function of (x, y, z), got {type(field).__name__}")
     if bounds is not None:
-        lo, hi = (tuple(float(c) for c in b) for b in bounds)
-        if len(lo) != 3 or len(hi) != 3 or not all(h > l for l, h in zip(lo, hi, strict=True)):
-            raise ValueError(f"implicit bounds must be ((x0,y0,z0), (x1,y1,z1)) with x1 > x0..., "
-                             f"got {bounds}")
-        bounds = (lo, hi)
+        bounds = check_box(bounds, "implicit bounds")
     return Implicit(field, bounds, name)
 
 

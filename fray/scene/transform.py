@@ -1,12 +1,17 @@
 """4x4 affine transforms, named for what they do; composed right to left like POV-Ray's
-`object { ... rotate ... translate ... }` read top to bottom (each new one applies last)."""
+`object { ... rotate ... translate ... }` read top to bottom (each new one applies last).
+
+Also the axis-aligned box helpers every layer shares (a field's bounds, an implicit
+object's box, the world box of a transformed one): one rule, lo < hi on every axis,
+because the tracer clips rays to the box and a flat box holds nothing to see.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["identity", "translation", "rotation", "scaling", "apply_points", "apply_vectors",
-           "apply_normals", "transform_box"]
+__all__ = ["identity", "translation", "rotation", "rotation_matrix", "scaling", "apply_points",
+           "apply_vectors", "apply_normals", "check_box", "transform_box"]
 
 
 def identity() -> np.ndarray:
@@ -19,8 +24,8 @@ def translation(v) -> np.ndarray:
     return m
 
 
-def rotation(axis, degrees: float) -> np.ndarray:
-    """Right-handed rotation by `degrees` about `axis` through the origin."""
+def rotation_matrix(axis, degrees: float) -> np.ndarray:
+    """The 3x3 right-handed rotation by `degrees` about `axis` (Rodrigues' formula)."""
     k = np.asarray(axis, dtype=np.float64)
     n = np.linalg.norm(k)
     if n == 0:
@@ -28,8 +33,13 @@ def rotation(axis, degrees: float) -> np.ndarray:
     k = k / n
     a = np.radians(degrees)
     K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * (K @ K)
+
+
+def rotation(axis, degrees: float) -> np.ndarray:
+    """Right-handed rotation by `degrees` about `axis` through the origin."""
     m = np.eye(4)
-    m[:3, :3] = np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * (K @ K)
+    m[:3, :3] = rotation_matrix(axis, degrees)
     return m
 
 
@@ -53,6 +63,20 @@ def apply_normals(m, n):
     inv_t = np.linalg.inv(m[:3, :3]).T
     out = np.asarray(n, dtype=np.float64) @ inv_t.T
     return out / np.linalg.norm(out, axis=-1, keepdims=True)
+
+
+def check_box(box, what: str = "bounds"):
+    """((x0, y0, z0), (x1, y1, z1)) as float tuples, finite with lo < hi on every axis."""
+    try:
+        lo, hi = box
+        lo, hi = tuple(float(c) for c in lo), tuple(float(c) for c in hi)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be ((x0, y0, z0), (x1, y1, z1)), got {box!r}") from None
+    if len(lo) != 3 or len(hi) != 3:
+        raise ValueError(f"{what} must have two 3-vectors, got {box!r}")
+    if not all(np.isfinite(lo + hi)) or not all(a < b for a, b in zip(lo, hi, strict=True)):
+        raise ValueError(f"{what} need finite corners with lo < hi on every axis, got {box!r}")
+    return lo, hi
 
 
 def transform_box(m, lo, hi):

@@ -168,6 +168,9 @@ def test_plane_center_keyword_is_deprecated_but_works():
     with pytest.warns(DeprecationWarning, match="plane"):
         m = plane(center=(0, -1, 0), normal=(0, 2, 0), size=10.0)
     np.testing.assert_array_equal(m.vertices, plane((0, 1, 0), -1.0, size=10.0).vertices)
+    with pytest.warns(DeprecationWarning, match="plane"):
+        m = plane((0, -1, 0), (0, 2, 0), 10.0)  # 0.1's positional (center, normal, size)
+    np.testing.assert_array_equal(m.vertices, plane((0, 1, 0), -1.0, size=10.0).vertices)
 
 
 def test_triangle_and_quad_keep_given_winding():
