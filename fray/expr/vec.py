@@ -13,8 +13,8 @@ import numpy as np
 
 from . import functions as fn
 
-__all__ = ["Vec", "dot", "cross", "length", "normalize", "rotate", "to_radians", "as_vec3", "AX",
-           "AY", "AZ"]
+__all__ = ["Vec", "dot", "cross", "length", "normalize", "rotate", "to_radians", "angle_radians",
+           "as_vec3", "AX", "AY", "AZ"]
 
 
 class Vec:
@@ -133,10 +133,7 @@ def rotate(v, axis, angle=None, *, radians=None):
     an angle computed in radians (phi of a revolution, rate times distance)
     goes in as `radians=`, unconverted, so no rounding is added to it.
     """
-    if (angle is None) == (radians is None):
-        raise TypeError("rotate takes an angle in degrees or radians=, exactly one")
-    if radians is None:
-        radians = to_radians(angle)
+    radians = angle_radians(angle, radians, "rotate")
     v = Vec.of(v)
     k = Vec.of(axis)
     n = np.sqrt(float(k.x) ** 2 + float(k.y) ** 2 + float(k.z) ** 2) if _numeric(k) else None
@@ -148,6 +145,13 @@ def rotate(v, axis, angle=None, *, radians=None):
         k = normalize(k)
     c, s = fn.cos(radians), fn.sin(radians)
     return v * c + cross(k, v) * s + k * (dot(k, v) * (1.0 - c))
+
+
+def angle_radians(degrees, radians, who: str):
+    """The one angle given (degrees positionally, or radians=), in radians."""
+    if (degrees is None) == (radians is None):
+        raise TypeError(f"{who} takes an angle in degrees or radians=, exactly one")
+    return to_radians(degrees) if radians is None else radians
 
 
 def to_radians(degrees):

@@ -104,8 +104,7 @@ def _bumped(kind, base, a, b, a0, a1, a2, sign, gaussian):
         return base(x, y, z) + (sign * a0) * bump
 
     bounds = (lambda: box_intersection([a.bounds, b.bounds])) if sign > 0 and a0 >= 0 else None
-    return Field(f, bounds,
-                 f"{kind}({a.name}, {b.name}, {a0:g})")
+    return Field(f, bounds, f"{kind}({a.name}, {b.name}, {a0:g})")
 
 
 def bump_union(f1, f2, a0, a1=1.0, a2=1.0) -> Field:

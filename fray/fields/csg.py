@@ -57,8 +57,7 @@ def _variadic(op, given):
     def f(x, y, z):
         return reduce_(*(g(x, y, z) for g in fs))
 
-    res = Field(f, lambda: boxes(g.bounds for g in fs),
-                f"{op}({_names(fs)})")
+    res = Field(f, lambda: boxes(g.bounds for g in fs), f"{op}({_names(fs)})")
     object.__setattr__(res, "_parts", (op, tuple(fs)))
     return res
 
@@ -85,8 +84,7 @@ def difference(a, *others) -> Field:
     def f(x, y, z):
         return fe.max(a(x, y, z), *(-g(x, y, z) for g in rest))
 
-    return Field(f, lambda: a.bounds,
-                 f"difference({_names(fs)})")
+    return Field(f, lambda: a.bounds, f"difference({_names(fs)})")
 
 
 def complement(a) -> Field:
@@ -130,8 +128,7 @@ def r_union(f1, f2, alpha=0.0) -> Field:
         u, v = a(x, y, z), b(x, y, z)
         return _r_scale(u + v - _r_root(u, v, alpha), alpha)
 
-    return Field(f, lambda: box_union([a.bounds, b.bounds]),
-                 f"r_union({a.name}, {b.name})")
+    return Field(f, lambda: box_union([a.bounds, b.bounds]), f"r_union({a.name}, {b.name})")
 
 
 def r_intersection(f1, f2, alpha=0.0) -> Field:

@@ -270,8 +270,7 @@ def offset(f, d) -> Field:
     def g(x, y, z):
         return f(x, y, z) - d
 
-    return Field(g, (lambda: f.bounds) if d <= 0.0 else None,
-                 f"{f.name}.offset({d:g})")
+    return Field(g, (lambda: f.bounds) if d <= 0.0 else None, f"{f.name}.offset({d:g})")
 
 
 def threshold(f, level, inverse=False) -> Field:

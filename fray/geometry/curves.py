@@ -21,7 +21,7 @@ from fray.expr.kernels import eval_points
 from fray.expr.node import is_expr, substitute, var
 from fray.expr.tape import compile_tape
 from fray.expr.trace import describe, trace_vector
-from fray.expr.vec import Vec, as_vec3, to_radians
+from fray.expr.vec import Vec, angle_radians, as_vec3
 from fray.expr.vec import rotate as _vrotate
 
 __all__ = [
@@ -367,17 +367,11 @@ def translate(obj, v):
 def rotate(obj, axis, angle=None, *, radians=None):
     """obj rotated about `axis` (through the origin) by `angle` degrees (or `radians=`)."""
     axis = _axis(axis, f"rotate({getattr(obj, 'name', 'point')})")
-    rad = _radians(angle, radians, "rotate")
+    rad = angle_radians(angle, radians, "rotate")
     if isinstance(obj, Lifted):
         return obj.map(lambda p: _vrotate(p, axis, radians=rad))
     return _vrotate(obj, axis, radians=rad)
 
-
-def _radians(degrees, radians, who):
-    """The one angle given, in radians (converted once, not per point)."""
-    if (degrees is None) == (radians is None):
-        raise TypeError(f"{who} takes an angle in degrees or radians=, exactly one")
-    return to_radians(degrees) if radians is None else radians
 
 
 def scale(obj, k):
@@ -402,7 +396,7 @@ def transl1(cv, ax, a) -> Curve:
 def crotate(cv, ax, angle=None, *, radians=None) -> Curve:
     """The paper's crotate: cv rotated about the axis ax by `angle` degrees (or `radians=`)."""
     ax = _axis(ax, f"crotate({getattr(cv, 'name', 'curve')})")
-    rad = _radians(angle, radians, "crotate")
+    rad = angle_radians(angle, radians, "crotate")
 
     def f(t):
         return _vrotate(cv(t), ax, radians=rad)

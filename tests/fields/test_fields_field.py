@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+import fray
 import fray.fields as ff
 from fray import expr as fe
 from fray.expr import Expr, compile_tape
@@ -41,9 +42,12 @@ def test_metadata_is_checked_and_immutable():
         f.bounds = None
     with pytest.raises(AttributeError):
         f.anything = 1
-    for bad in [((0, 0), (1, 1)), ((1, 0, 0), (0, 1, 1)), ((0, 0, np.inf), (1, 1, 1)), 3]:
+    flat = ((0, 0, 0), (1, 0, 1))  # one rule for every box: lo < hi on each axis
+    for bad in [((0, 0), (1, 1)), ((1, 0, 0), (0, 1, 1)), ((0, 0, np.inf), (1, 1, 1)), 3, flat]:
         with pytest.raises(ValueError):
             ff.Field(lambda x, y, z: x, bounds=bad)
+        with pytest.raises(ValueError):
+            fray.implicit(lambda x, y, z: x, bounds=bad)
     g = f.with_bounds(None).renamed("g")
     assert (g.bounds, g.name) == (None, "g")
     assert f.bounds is not None  # the original is unchanged
