@@ -119,12 +119,17 @@ def bump_intersection(f1, f2, a0, a1=1.0, a2=1.0) -> Field:
     return _bumped("bump_intersection", r_intersection(a, b), a, b, a0, a1, a2, 1.0, False)
 
 
+def _rimmed_difference(kind, intersect, f1, f2, a0, a1, a2) -> Field:
+    """F1 minus F2 as intersect(F1, -F2): inside F1's box while the bump only removes."""
+    a, b = as_field(f1), as_field(f2)
+    res = intersect(a, -b, a0, a1, a2)
+    return Field(res.fn, (lambda: a.bounds) if float(a0) >= 0 else None,
+                 f"{kind}({a.name}, {b.name}, {float(a0):g})")
+
+
 def bump_difference(f1, f2, a0, a1=1.0, a2=1.0) -> Field:
     """F1 minus F2 with a rounded rim: bump_intersection(F1, -F2)."""
-    a, b = as_field(f1), as_field(f2)
-    res = bump_intersection(a, -b, a0, a1, a2)
-    return Field(res.fn, (lambda: a.bounds) if float(a0) >= 0 else None,
-                 f"bump_difference({a.name}, {b.name}, {float(a0):g})")
+    return _rimmed_difference("bump_difference", bump_intersection, f1, f2, a0, a1, a2)
 
 
 def gauss_union(f1, f2, a0, a1=1.0, a2=1.0) -> Field:
@@ -141,10 +146,7 @@ def gauss_intersection(f1, f2, a0, a1=1.0, a2=1.0) -> Field:
 
 def gauss_difference(f1, f2, a0, a1=1.0, a2=1.0) -> Field:
     """F1 minus F2 with a Gaussian-rounded rim: gauss_intersection(F1, -F2)."""
-    a, b = as_field(f1), as_field(f2)
-    res = gauss_intersection(a, -b, a0, a1, a2)
-    return Field(res.fn, (lambda: a.bounds) if float(a0) >= 0 else None,
-                 f"gauss_difference({a.name}, {b.name}, {float(a0):g})")
+    return _rimmed_difference("gauss_difference", gauss_intersection, f1, f2, a0, a1, a2)
 
 
 def _smin_poly(u, v, k):

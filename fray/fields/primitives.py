@@ -4,8 +4,9 @@ Exact distances let offsets, shells and smooth blends keep their meaning (a
 fillet radius is a length), so every primitive that has a closed-form distance
 uses it; the ellipsoid (which has none) gets a proven 1-Lipschitz bound, and
 the paper's algebraic shapes are kept literally for porting its scenes.
-Parameters follow POV-Ray where it has the shape (cone{p0, r0, p1, r1},
-box{corner, corner}, plane{normal, offset}).
+Parameters follow POV-Ray where it has the shape (sphere{center, r},
+box{corner, corner}, cylinder{p0, p1, r}, cone{p0, r0, p1, r1}, torus{major, minor},
+plane{normal, offset}), as the mesh and surface constructors of the same name do.
 """
 
 from __future__ import annotations

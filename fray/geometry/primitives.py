@@ -3,7 +3,8 @@
 All are right-handed with y up, wind counter-clockwise seen from outside (so face
 normals point outward) and carry per-vertex normals and uv. Curved surfaces get
 smooth analytic normals; flat parts (box faces, cone caps) get their own vertices
-so their normals stay flat.
+so their normals stay flat.  Arguments are POV-Ray's (sphere{center, r},
+cylinder{p0, p1, r}, plane{normal, offset}, ...), the same as fray.fields'.
 """
 
 from __future__ import annotations
