@@ -163,13 +163,7 @@ def cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0, *, axis=None,
     """
     if isinstance(p0, numbers.Real) or axis is not None or center is not None:
         deprecated("fray.fields.cylinder(radius, axis, center) is now infinite_cylinder(...)")
-        if isinstance(p0, numbers.Real):  # the old positional order (radius, axis, center)
-            axis = axis or (p1 if isinstance(p1, str) or tuple(p1) != (0.0, 1.0, 0.0) else "y")
-            center = center if center is not None else (
-                (0.0, 0.0, 0.0) if isinstance(radius, numbers.Real) else radius)
-            radius = p0
-        return infinite_cylinder(radius, axis or "y",
-                                 (0.0, 0.0, 0.0) if center is None else center)
+        return _old_cylinder(p0, p1, radius, axis, center)
     a, b = _vec3(p0, "cylinder end"), _vec3(p1, "cylinder end")
     r = _positive(radius, "cylinder radius")
     length = float(np.linalg.norm(b - a))
@@ -186,6 +180,17 @@ def cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0, *, axis=None,
     e = _disc_extent(u, r)
     bounds = (tuple(np.minimum(a, b) - e), tuple(np.maximum(a, b) + e))
     return Field(f, bounds, f"cylinder(r={r:g})")
+
+
+def _old_cylinder(p0, p1, radius, axis, center) -> Field:
+    """0.1's cylinder(radius, axis, center), its positional arguments read from cylinder's."""
+    if isinstance(p0, numbers.Real):  # cylinder(r), cylinder(r, axis), cylinder(r, axis, c)
+        if axis is None and (isinstance(p1, str) or tuple(p1) != (0.0, 1.0, 0.0)):
+            axis = p1
+        if center is None and not isinstance(radius, numbers.Real):
+            center = radius
+        radius = p0
+    return infinite_cylinder(radius, axis or "y", (0.0, 0.0, 0.0) if center is None else center)
 
 
 def capped_cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0) -> Field:
