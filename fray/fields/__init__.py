@@ -1,8 +1,8 @@
 """The implicit-field library: primitives, CSG, R-functions, blends and deformations.
 
 A field is a function (x, y, z) -> scalar, negative inside.  `Field` wraps one
-with what the renderer wants to know (a bounding box, a Lipschitz bound) and
-operators (`|`, `&`, `-`, unary `-`), so scenes read like the paper's macros.
+with what the renderer wants to know (a box around the solid) and operators
+(`|`, `&`, `-`, unary `-`), so scenes read like the paper's macros.
 Everything also accepts plain functions.
 """
 
@@ -30,7 +30,6 @@ from .csg import (
     intersection,
     r_difference,
     r_intersection,
-    r_lipschitz_factor,
     r_union,
     union,
 )
@@ -60,6 +59,7 @@ from .primitives import (
     cylinder,
     ellipsoid,
     extruded_square,
+    infinite_cylinder,
     plane,
     quadric_cylinder,
     slab,
@@ -70,11 +70,11 @@ from .primitives import (
 __all__ = [
     "Field", "Bounds", "as_field",
     # primitives
-    "sphere", "box", "cylinder", "capped_cylinder", "cone", "torus", "plane", "capsule",
-    "ellipsoid", "slab", "extruded_square", "quadric_cylinder",
+    "sphere", "box", "cylinder", "infinite_cylinder", "capped_cylinder", "cone", "torus", "plane",
+    "capsule", "ellipsoid", "slab", "extruded_square", "quadric_cylinder",
     # CSG and R-functions
     "union", "intersection", "difference", "complement", "r_union", "r_intersection",
-    "r_difference", "r_lipschitz_factor",
+    "r_difference",
     # blends
     "paper_blend", "ricci", "blend", "bump_union", "bump_intersection", "bump_difference",
     "gauss_union", "gauss_intersection", "gauss_difference", "smooth_union",

@@ -1,37 +1,37 @@
-"""Primitive solids as fields: exact signed distances where they exist (lipschitz=1).
+"""Primitive solids as fields: exact signed distances where they exist.
 
-Exact distances let the tracer take the largest safe steps and let offsets and
-shells keep their meaning, so every primitive that has a closed-form distance
+Exact distances let offsets, shells and smooth blends keep their meaning (a
+fillet radius is a length), so every primitive that has a closed-form distance
 uses it; the ellipsoid (which has none) gets a proven 1-Lipschitz bound, and
 the paper's algebraic shapes are kept literally for porting its scenes.
-Parameters follow POV-Ray where it has the shape (cone{p0, r0, p1, r1},
-box{corner, corner}, plane{normal, offset}).
+Parameters follow POV-Ray where it has the shape (sphere{center, r},
+box{corner, corner}, cylinder{p0, p1, r}, cone{p0, r0, p1, r1}, torus{major, minor},
+plane{normal, offset}), as the mesh and surface constructors of the same name do.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+import numbers
 
 import numpy as np
 
 from fray import expr as fe
+from fray._compat import deprecated
+from fray.expr.vec import as_vec3
 
 from .field import Field
 
-__all__ = ["sphere", "box", "cylinder", "capped_cylinder", "cone", "torus", "plane", "capsule",
-           "ellipsoid", "slab", "extruded_square", "quadric_cylinder"]
+__all__ = ["sphere", "box", "cylinder", "infinite_cylinder", "capped_cylinder", "cone", "torus",
+           "plane", "capsule", "ellipsoid", "slab", "extruded_square", "quadric_cylinder"]
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 
 
 def _vec3(v, what) -> np.ndarray:
-    a = np.asarray(v, dtype=np.float64)
-    if a.shape == ():
-        a = np.full(3, float(a))
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{what} must be a finite 3-vector, got {v!r}")
-    return a
+    """A 3-vector, or a number standing for (n, n, n)."""
+    return as_vec3(v, what, scalar=True)
 
 
 def _positive(v, what, allow_zero=False) -> float:
@@ -104,8 +104,16 @@ def _disc_extent(u, r):
     return r * np.sqrt(np.maximum(1.0 - u * u, 0.0))
 
 
-def sphere(radius=1.0, center=(0.0, 0.0, 0.0)) -> Field:
-    """|p - c| - r."""
+def sphere(center=(0.0, 0.0, 0.0), radius=1.0) -> Field:
+    """|p - c| - r; (center, radius) as POV-Ray's sphere{center, r} and the mesh sphere.
+
+    The old order sphere(radius, center) is recognised by its number first and still
+    works, with a DeprecationWarning.
+    """
+    if isinstance(center, numbers.Real):
+        deprecated("fray.fields.sphere(radius, center): write sphere(center, radius)")
+        old_center = (0.0, 0.0, 0.0) if isinstance(radius, numbers.Real) else radius
+        center, radius = old_center, center
     r = _positive(radius, "sphere radius")
     c = _vec3(center, "sphere center")
 
@@ -113,7 +121,7 @@ def sphere(radius=1.0, center=(0.0, 0.0, 0.0)) -> Field:
         dx, dy, dz = x - c[0], y - c[1], z - c[2]
         return fe.sqrt(dx * dx + dy * dy + dz * dz) - r
 
-    return Field(f, _box_of(c, [r] * 3), 1.0, f"sphere(r={r:g})")
+    return Field(f, _box_of(c, [r] * 3), f"sphere(r={r:g})")
 
 
 def box(lo=(-1.0, -1.0, -1.0), hi=(1.0, 1.0, 1.0), radius=0.0) -> Field:
@@ -130,10 +138,10 @@ def box(lo=(-1.0, -1.0, -1.0), hi=(1.0, 1.0, 1.0), radius=0.0) -> Field:
         q = [fe.abs(p - ci) - bi for p, ci, bi in zip((x, y, z), c, b, strict=True)]
         return _pos_length(*q) + fe.min(fe.max(*q), 0.0) - r
 
-    return Field(f, _box_of(c, h), 1.0, "box" if r == 0 else f"box(round={r:g})")
+    return Field(f, _box_of(c, h), "box" if r == 0 else f"box(round={r:g})")
 
 
-def cylinder(radius=1.0, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
+def infinite_cylinder(radius=1.0, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
     """Infinite cylinder around the line through `center` along `axis`."""
     r = _positive(radius, "cylinder radius")
     u, c = _unit(axis), _vec3(center, "cylinder center")
@@ -142,16 +150,25 @@ def cylinder(radius=1.0, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
         _, rho2 = _axial(x, y, z, c, u)
         return fe.sqrt(rho2) - r
 
-    return Field(f, None, 1.0, f"cylinder(r={r:g})")
+    return Field(f, None, f"infinite_cylinder(r={r:g})")
 
 
-def capped_cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0) -> Field:
-    """Cylinder from `p0` to `p1` with flat caps (POV-Ray's cylinder{p0, p1, r}); exact."""
+def cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0, *, axis=None,
+             center=None) -> Field:
+    """Cylinder from `p0` to `p1` with flat caps, POV-Ray's cylinder{p0, p1, r}; exact.
+
+    Same arguments as the mesh `cylinder`.  The 0.1 infinite cylinder(radius, axis,
+    center) is now `infinite_cylinder`; called that old way (a number first, or
+    axis=/center=) it still gives the infinite one, with a DeprecationWarning.
+    """
+    if isinstance(p0, numbers.Real) or axis is not None or center is not None:
+        deprecated("fray.fields.cylinder(radius, axis, center) is now infinite_cylinder(...)")
+        return _old_cylinder(p0, p1, radius, axis, center)
     a, b = _vec3(p0, "cylinder end"), _vec3(p1, "cylinder end")
     r = _positive(radius, "cylinder radius")
     length = float(np.linalg.norm(b - a))
     if length == 0.0:
-        raise ValueError("capped_cylinder needs two distinct end points")
+        raise ValueError("cylinder needs two distinct end points")
     u, half = (b - a) / length, 0.5 * length
 
     def f(x, y, z):
@@ -162,7 +179,24 @@ def capped_cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0) -> Fiel
 
     e = _disc_extent(u, r)
     bounds = (tuple(np.minimum(a, b) - e), tuple(np.maximum(a, b) + e))
-    return Field(f, bounds, 1.0, f"capped_cylinder(r={r:g})")
+    return Field(f, bounds, f"cylinder(r={r:g})")
+
+
+def _old_cylinder(p0, p1, radius, axis, center) -> Field:
+    """0.1's cylinder(radius, axis, center), its positional arguments read from cylinder's."""
+    if isinstance(p0, numbers.Real):  # cylinder(r), cylinder(r, axis), cylinder(r, axis, c)
+        if axis is None and (isinstance(p1, str) or tuple(p1) != (0.0, 1.0, 0.0)):
+            axis = p1
+        if center is None and not isinstance(radius, numbers.Real):
+            center = radius
+        radius = p0
+    return infinite_cylinder(radius, axis or "y", (0.0, 0.0, 0.0) if center is None else center)
+
+
+def capped_cylinder(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=1.0) -> Field:
+    """Deprecated name of `cylinder` (which is now the capped one)."""
+    deprecated("fray.fields.capped_cylinder is now cylinder(p0, p1, radius)")
+    return cylinder(p0, p1, radius)
 
 
 def cone(p0=(0.0, 0.0, 0.0), r0=1.0, p1=(0.0, 1.0, 0.0), r1=0.0) -> Field:
@@ -197,7 +231,7 @@ def cone(p0=(0.0, 0.0, 0.0), r0=1.0, p1=(0.0, 1.0, 0.0), r1=0.0) -> Field:
 
     lo = np.minimum(a - _disc_extent(u, ra), b - _disc_extent(u, rb))
     hi = np.maximum(a + _disc_extent(u, ra), b + _disc_extent(u, rb))
-    return Field(f, (tuple(lo), tuple(hi)), 1.0, f"cone(r0={ra:g}, r1={rb:g})")
+    return Field(f, (tuple(lo), tuple(hi)), f"cone(r0={ra:g}, r1={rb:g})")
 
 
 def torus(major=1.0, minor=0.25, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
@@ -212,7 +246,7 @@ def torus(major=1.0, minor=0.25, axis="y", center=(0.0, 0.0, 0.0)) -> Field:
         return fe.sqrt(q * q + t * t) - small
 
     half = _disc_extent(u, big) + small
-    return Field(f, _box_of(c, half), 1.0, f"torus(R={big:g}, r={small:g})")
+    return Field(f, _box_of(c, half), f"torus(R={big:g}, r={small:g})")
 
 
 def plane(normal=(0.0, 1.0, 0.0), offset=0.0) -> Field:
@@ -222,7 +256,7 @@ def plane(normal=(0.0, 1.0, 0.0), offset=0.0) -> Field:
     def f(x, y, z):
         return _dot(n, (x, y, z)) - d
 
-    return Field(f, None, 1.0, "plane")
+    return Field(f, None, "plane")
 
 
 def capsule(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=0.5) -> Field:
@@ -242,11 +276,11 @@ def capsule(p0=(0.0, -1.0, 0.0), p1=(0.0, 1.0, 0.0), radius=0.5) -> Field:
         return fe.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) - r
 
     bounds = (tuple(np.minimum(a, b) - r), tuple(np.maximum(a, b) + r))
-    return Field(f, bounds, 1.0, f"capsule(r={r:g})")
+    return Field(f, bounds, f"capsule(r={r:g})")
 
 
 def ellipsoid(radii=(1.0, 0.5, 0.25), center=(0.0, 0.0, 0.0)) -> Field:
-    """Axis-aligned ellipsoid; a proven distance *bound* (lipschitz=1), not exact.
+    """Axis-aligned ellipsoid; a proven distance *bound* , not exact.
 
     The ellipsoid has no closed-form distance.  For every non-empty subset S of
     the axes, (|(p_i/r_i)_S| - 1) * min_S r_i is 1-Lipschitz and <= 0 on the
@@ -258,7 +292,7 @@ def ellipsoid(radii=(1.0, 0.5, 0.25), center=(0.0, 0.0, 0.0)) -> Field:
         raise ValueError(f"ellipsoid radii must be > 0, got {rad.tolist()}")
     c = _vec3(center, "ellipsoid center")
     if np.all(rad == rad[0]):
-        return sphere(float(rad[0]), c).renamed(f"ellipsoid({rad[0]:g})")
+        return sphere(c, float(rad[0])).renamed(f"ellipsoid({rad[0]:g})")
     subsets = [s for k in (1, 2, 3) for s in itertools.combinations(range(3), k)]
 
     def f(x, y, z):
@@ -275,7 +309,7 @@ def ellipsoid(radii=(1.0, 0.5, 0.25), center=(0.0, 0.0, 0.0)) -> Field:
                 terms.append((fe.sqrt(n2) - 1.0) * rmin)
         return fe.max(*terms)
 
-    return Field(f, _box_of(c, rad), 1.0, f"ellipsoid({', '.join(f'{r:g}' for r in rad)})")
+    return Field(f, _box_of(c, rad), f"ellipsoid({', '.join(f'{r:g}' for r in rad)})")
 
 
 def slab(axis="y", lo=-1.0, hi=1.0) -> Field:
@@ -289,7 +323,7 @@ def slab(axis="y", lo=-1.0, hi=1.0) -> Field:
     def f(x, y, z):
         return fe.abs(_dot(u, (x, y, z)) - mid) - half
 
-    return Field(f, None, 1.0, f"slab({lo:g}, {hi:g})")
+    return Field(f, None, f"slab({lo:g}, {hi:g})")
 
 
 def extruded_square(half=1.0) -> Field:
@@ -303,7 +337,7 @@ def extruded_square(half=1.0) -> Field:
     def f(x, y, z):
         return fe.max(fe.abs(x) - h, fe.abs(z) - h)
 
-    return Field(f, None, 1.0, "extruded_square")
+    return Field(f, None, "extruded_square")
 
 
 def quadric_cylinder(axis="x", radius=1.0) -> Field:
@@ -321,4 +355,4 @@ def quadric_cylinder(axis="x", radius=1.0) -> Field:
         a, b = (p for j, p in enumerate((x, y, z)) if j != i)
         return a * a + b * b - r2
 
-    return Field(f, None, None, f"quadric_cylinder({axis})")
+    return Field(f, None, f"quadric_cylinder({axis})")

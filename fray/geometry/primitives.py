@@ -3,23 +3,22 @@
 All are right-handed with y up, wind counter-clockwise seen from outside (so face
 normals point outward) and carry per-vertex normals and uv. Curved surfaces get
 smooth analytic normals; flat parts (box faces, cone caps) get their own vertices
-so their normals stay flat.
+so their normals stay flat.  Arguments are POV-Ray's (sphere{center, r},
+cylinder{p0, p1, r}, plane{normal, offset}, ...), the same as fray.fields'.
 """
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 
+from fray._compat import deprecated
+from fray.expr.vec import as_vec3
 from fray.geometry.mesh import Mesh
+from fray.scene.transform import check_box
 
 __all__ = ["triangle", "quad", "plane", "box", "sphere", "cylinder", "cone"]
-
-
-def _vec3(p, what: str) -> np.ndarray:
-    a = np.asarray(p, dtype=np.float64)
-    if a.shape != (3,) or not np.isfinite(a).all():
-        raise ValueError(f"{what} must be a finite 3-vector, got {p!r}")
-    return a
 
 
 def _basis(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -47,7 +46,7 @@ def _flat(vertices: np.ndarray, faces, uv, name: str) -> Mesh:
 
 def triangle(a, b, c, name: str = "triangle") -> Mesh:
     """One flat triangle; its front side is where a, b, c appear counter-clockwise."""
-    v = np.stack([_vec3(a, "a"), _vec3(b, "b"), _vec3(c, "c")])
+    v = np.stack([as_vec3(a, "a"), as_vec3(b, "b"), as_vec3(c, "c")])
     return _flat(v, [[0, 1, 2]], [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], name)
 
 
@@ -57,7 +56,7 @@ def quad(p0, p1, p2, p3, name: str = "quad") -> Mesh:
     The normal is that of the diagonals, so a slightly non-planar quad still shades as
     one face. uv runs (0,0) (1,0) (1,1) (0,1) around the corners.
     """
-    v = np.stack([_vec3(p, f"p{i}") for i, p in enumerate((p0, p1, p2, p3))])
+    v = np.stack([as_vec3(p, f"p{i}") for i, p in enumerate((p0, p1, p2, p3))])
     n = np.cross(v[2] - v[0], v[3] - v[1])
     length = np.linalg.norm(n)
     if not length > 1e-300:
@@ -66,18 +65,29 @@ def quad(p0, p1, p2, p3, name: str = "quad") -> Mesh:
     return Mesh(v, [[0, 1, 2], [0, 2, 3]], np.broadcast_to(n / length, (4, 3)), uv, name=name)
 
 
-def plane(center=(0.0, 0.0, 0.0), normal=(0.0, 1.0, 0.0), size: float = 100.0,
-          name: str = "plane") -> Mesh:
-    """A square of side ``size`` facing ``normal``: a stand-in for an infinite plane.
+def plane(normal=(0.0, 1.0, 0.0), offset: float = 0.0, size: float = 100.0,
+          name: str = "plane", *, center=None) -> Mesh:
+    """POV-Ray's plane{normal, offset} (the points p with n.p = offset, n normalised) as a
+    square of side ``size`` centred at offset * n, facing ``normal``.
 
-    Kept finite because a BVH needs bounds; make it large compared with the scene.
+    The same arguments as `fray.fields.plane`.  Kept finite because a BVH needs
+    bounds; make it large compared with the scene.  0.1's spelling plane(center,
+    normal) (a vector second) or ``center=`` (a point of the plane, then also the
+    square's centre) still works, with a DeprecationWarning.
     """
-    c = _vec3(center, "center")
-    n = _vec3(normal, "normal")
+    if not isinstance(offset, numbers.Real):  # 0.1's positional plane(center, normal, ...)
+        deprecated("fray.geometry.primitives.plane(center, normal): write plane(normal, offset)")
+        normal, center = offset, normal
+    n = as_vec3(normal, "normal")
     length = np.linalg.norm(n)
     if not length > 0 or not size > 0:
         raise ValueError(f"{name}: needs a non-zero normal and size > 0")
     n = n / length
+    if center is not None:
+        deprecated("fray.geometry.primitives.plane(center=c): write plane(normal, offset)")
+        c = as_vec3(center, "center")
+    else:
+        c = float(offset) * n
     t, b = _basis(n)
     h = 0.5 * float(size)
     return quad(c - h * t - h * b, c + h * t - h * b, c + h * t + h * b, c - h * t + h * b,
@@ -86,9 +96,7 @@ def plane(center=(0.0, 0.0, 0.0), normal=(0.0, 1.0, 0.0), size: float = 100.0,
 
 def box(lo, hi, name: str = "box") -> Mesh:
     """An axis-aligned box, flat-shaded: 24 vertices (4 per face), 12 triangles."""
-    lo, hi = _vec3(lo, "lo"), _vec3(hi, "hi")
-    if not (hi > lo).all():
-        raise ValueError(f"{name}: needs lo < hi on every axis, got lo={lo}, hi={hi}")
+    lo, hi = (np.array(c) for c in check_box((lo, hi), f"{name}: corners"))
     corners = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=np.float64)
     vertices = np.empty((6, 4, 3))
     normals = np.zeros((6, 4, 3))
@@ -130,7 +138,7 @@ def sphere(center=(0.0, 0.0, 0.0), radius: float = 1.0, segments: int = 64, ring
     degenerate quads, and texture coordinates don't shear there. The seam column
     is duplicated so u runs 0 to 1.
     """
-    c = _vec3(center, "center")
+    c = as_vec3(center, "center")
     if not radius > 0 or segments < 3 or rings < 2:
         raise ValueError(f"{name}: needs radius > 0, segments >= 3, rings >= 2")
     # Interior rings: i = 1 .. rings-1 from the bottom; v = i / rings.
@@ -194,7 +202,7 @@ def cone(p0, r0: float, p1, r1: float, segments: int = 64, caps: bool = True,
     ``caps=False``, POV-Ray's ``open``) are flat discs with flat normals. Side uv: u
     around from the basis tangent, v from 0 at p0 to 1 at p1.
     """
-    p0, p1 = _vec3(p0, "p0"), _vec3(p1, "p1")
+    p0, p1 = as_vec3(p0, "p0"), as_vec3(p1, "p1")
     r0, r1 = float(r0), float(r1)
     axis = p1 - p0
     h = float(np.linalg.norm(axis))

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+import fray
 import fray.fields as ff
 from fray import expr as fe
 from fray.expr import Expr, compile_tape
@@ -10,7 +11,7 @@ from fray.expr.kernels import eval_points
 
 
 def test_calls_on_numbers_arrays_vectors_and_traced_values():
-    f = ff.sphere(1.0)
+    f = ff.sphere(radius=1.0)
     assert f(3.0, 0.0, 0.0) == 2.0
     P = np.array([[0.0, 2.0], [0.0, 0.0], [0.0, 0.0]])
     np.testing.assert_array_equal(f(P), [-1.0, 1.0])
@@ -23,7 +24,7 @@ def test_calls_on_numbers_arrays_vectors_and_traced_values():
 
 def test_wraps_any_function():
     f = ff.Field(lambda x, y, z: fe.max(fe.abs(x) - 1, fe.abs(z) - 1), name="bbox")
-    assert f.name == "bbox" and f.bounds is None and f.lipschitz is None
+    assert f.name == "bbox" and f.bounds is None
     assert f(0.5, 7.0, 0.0) == -0.5
     assert ff.as_field(f) is f
     g = ff.as_field(lambda x, y, z: x)
@@ -35,30 +36,30 @@ def test_wraps_any_function():
 
 
 def test_metadata_is_checked_and_immutable():
-    f = ff.Field(lambda x, y, z: x, bounds=((0, 0, 0), (1, 1, 1)), lipschitz=1)
-    assert f.bounds == ((0.0, 0.0, 0.0), (1.0, 1.0, 1.0)) and f.lipschitz == 1.0
+    f = ff.Field(lambda x, y, z: x, bounds=((0, 0, 0), (1, 1, 1)))
+    assert f.bounds == ((0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
     with pytest.raises(AttributeError):
         f.bounds = None
     with pytest.raises(AttributeError):
         f.anything = 1
-    for bad in [((0, 0), (1, 1)), ((1, 0, 0), (0, 1, 1)), ((0, 0, np.inf), (1, 1, 1)), 3]:
+    flat = ((0, 0, 0), (1, 0, 1))  # one rule for every box: lo < hi on each axis
+    for bad in [((0, 0), (1, 1)), ((1, 0, 0), (0, 1, 1)), ((0, 0, np.inf), (1, 1, 1)), 3, flat]:
         with pytest.raises(ValueError):
             ff.Field(lambda x, y, z: x, bounds=bad)
-    for bad in (0.0, -1.0, np.inf):
         with pytest.raises(ValueError):
-            ff.Field(lambda x, y, z: x, lipschitz=bad)
-    g = f.with_bounds(None).with_lipschitz(2.0).renamed("g")
-    assert (g.bounds, g.lipschitz, g.name) == (None, 2.0, "g")
-    assert f.bounds is not None and f.lipschitz == 1.0  # the original is unchanged
+            fray.implicit(lambda x, y, z: x, bounds=bad)
+    g = f.with_bounds(None).renamed("g")
+    assert (g.bounds, g.name) == (None, "g")
+    assert f.bounds is not None  # the original is unchanged
     assert g.fn is f.fn
 
 
 def test_names_nest_but_stay_short():
-    f = ff.sphere(1.0)
+    f = ff.sphere(radius=1.0)
     for _ in range(50):
-        f = f | ff.sphere(0.5).translate((1, 0, 0))
+        f = f | ff.sphere(radius=0.5).translate((1, 0, 0))
     assert len(f.name) <= 120
-    assert "sphere" in repr(ff.sphere(1.0))
+    assert "sphere" in repr(ff.sphere(radius=1.0))
 
 
 def test_traced_field_errors_name_the_construct():
@@ -70,7 +71,7 @@ def test_traced_field_errors_name_the_construct():
 
 
 def _zoo():
-    s, b = ff.sphere(1.0), ff.box((-1, -0.5, -0.5), (1, 0.5, 0.5), 0.1)
+    s, b = ff.sphere(radius=1.0), ff.box((-1, -0.5, -0.5), (1, 0.5, 0.5), 0.1)
     return {
         "screw": ff.torsion(1.4, ff.extruded_square()),
         "blend": ff.blend(ff.quadric_cylinder("x"), ff.quadric_cylinder("y"), 1.7),
