@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .values import MAX_COORDINATE, check_number, check_vector
+
 __all__ = ["Camera", "look_at"]
 
 
@@ -17,16 +19,16 @@ class Camera:
     fov: float = 40.0  # vertical field of view, degrees
 
     def __post_init__(self):
-        eye, target, up = (np.asarray(v, dtype=np.float64) for v in (self.eye, self.target,
-                                                                       self.up))
-        if not (np.all(np.isfinite(eye)) and np.all(np.isfinite(target))):
-            raise ValueError("camera eye and target must be finite")
+        eye, target = (check_vector(getattr(self, k), f"camera {k}", MAX_COORDINATE)
+                       for k in ("eye", "target"))
+        up = check_vector(self.up, "camera up")
+        check_number(self.fov, "camera fov", 0.0, 180.0, low_open=True)
         if np.allclose(eye, target):
             raise ValueError("camera eye and target coincide")
         fwd = target - eye
         if np.linalg.norm(np.cross(fwd, up)) < 1e-12 * np.linalg.norm(fwd):
             raise ValueError("camera up vector is parallel to the view direction")
-        if not 0.0 < self.fov < 180.0:
+        if not self.fov < 180.0:
             raise ValueError(f"camera fov must be in (0, 180) degrees, got {self.fov}")
 
     def basis(self):
@@ -42,5 +44,6 @@ class Camera:
 
 def look_at(eye, target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0), fov=40.0) -> Camera:
     """A camera at `eye` aimed at `target`; `fov` is the vertical angle in degrees."""
-    return Camera(tuple(map(float, eye)), tuple(map(float, target)), tuple(map(float, up)),
-                  float(fov))
+    eye, target, up = (tuple(float(c) for c in check_vector(v, f"camera {k}"))
+                       for k, v in (("eye", eye), ("target", target), ("up", up)))
+    return Camera(eye, target, up, check_number(fov, "camera fov"))

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .values import MAX_BRIGHTNESS, check_colour, check_number
+
 __all__ = ["Material", "matte", "plastic", "mirror", "metal", "glass"]
 
 
@@ -23,15 +25,16 @@ class Material:
     emission: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
-        c = np.asarray(self.color, dtype=np.float64)
-        if c.shape != (3,) or not np.all(np.isfinite(c)) or np.any(c < 0):
-            raise ValueError(f"material color must be 3 non-negative numbers, got {self.color}")
+        """Refuse values that would render NaN, negative or unbounded light."""
+        check_colour(self.color, "material color")
+        check_colour(self.emission, "material emission")
         for name in ("diffuse", "specular", "reflection", "transmission"):
-            v = getattr(self, name)
-            if not 0.0 <= v <= 1.0:
-                raise ValueError(f"material {name} must be in [0, 1], got {v}")
-        if self.ior <= 0:
-            raise ValueError(f"material ior must be positive, got {self.ior}")
+            check_number(getattr(self, name), f"material {name}", 0.0, 1.0)
+        check_number(self.shininess, "material shininess", 0.0, 1e6)
+        check_number(self.ior, "material ior", 0.0, 100.0, low_open=True)
+        check_number(self.ambient, "material ambient", 0.0, MAX_BRIGHTNESS)
+        if not isinstance(self.metallic, bool | np.bool_):
+            raise TypeError(f"material metallic must be True or False, got {self.metallic!r}")
 
 
 def matte(color=(0.8, 0.8, 0.8)) -> Material:

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
-
-import numpy as np
 
 from .camera import Camera
 from .lights import DirectionalLight, PointLight, RectLight, SphereLight
 from .objects import Group, Object
+from .values import check_colour
 
 __all__ = ["Scene", "Sky"]
 
@@ -19,6 +19,10 @@ class Sky:
 
     horizon: tuple = (0.8, 0.85, 0.9)
     zenith: tuple = (0.35, 0.5, 0.8)
+
+    def __post_init__(self):
+        check_colour(self.horizon, "sky horizon colour")
+        check_colour(self.zenith, "sky zenith colour")
 
     @staticmethod
     def constant(color) -> Sky:
@@ -50,10 +54,10 @@ class Scene:
                 raise TypeError(f"not a fray light: {type(li).__name__}")
         object.__setattr__(self, "objects", objs)
         object.__setattr__(self, "lights", lights)
-        a = np.asarray(self.ambient, dtype=np.float64)
-        if a.shape != (3,) or np.any(a < 0):
-            raise ValueError(f"ambient must be 3 non-negative numbers, got {self.ambient}")
+        check_colour(self.ambient, "scene ambient")
         if not isinstance(self.background, Sky):
             object.__setattr__(self, "background", Sky.constant(self.background))
+        if isinstance(self.max_depth, bool) or not isinstance(self.max_depth, numbers.Integral):
+            raise TypeError(f"max_depth must be a whole number, got {self.max_depth!r}")
         if not 0 <= self.max_depth <= 64:
             raise ValueError(f"max_depth must be in 0..64, got {self.max_depth}")
