@@ -14,7 +14,7 @@ import numpy as np
 from .._version import __version__
 from ..io.atomic import OutputError, atomic_write
 from ..io.exr import ExrError, read_exr, write_exr
-from ..io.png import write_png
+from ..io.png import check_exposure, write_png
 
 __all__ = ["AOV_CHANNELS", "DEPTH_MISS", "Image"]
 
@@ -37,13 +37,24 @@ DEPTH_MISS = np.finfo(np.float32).max
 _FULL_FLOAT = ("object.id", "depth.Z")
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-_INT_KEYS = ("spp", "seed", "width", "height")
+_INT_KEYS = ("spp", "seed", "width", "height", "rows_done", "step_limit_rays", "nan_rays")
 _FLOAT_KEYS = ("render_time",)
 
 
 def _extra_channels(name: str, components: int) -> tuple[str, ...]:
     """EXR channels of an AOV fray does not know: ``name`` or ``name.X/Y/Z``."""
     return (name,) if components == 1 else (f"{name}.X", f"{name}.Y", f"{name}.Z")
+
+
+def _storable(metadata: Mapping[str, Any]) -> dict[str, Any]:
+    """Metadata whose text EXR and PNG can hold: a file name that is not UTF-8 (its bytes
+    kept by Python as surrogates) is written with those bytes escaped, not refused."""
+    out = {}
+    for key, value in metadata.items():
+        if isinstance(value, str):
+            value = value.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+        out[key] = value
+    return out
 
 
 def _parse_metadata(metadata: Mapping[str, Any]) -> dict[str, Any]:
@@ -183,13 +194,14 @@ class Image:
                 f"cannot save {path}: an image is saved as .exr (got {path.suffix!r})"
             )
         targets = [path] + ([path.with_suffix(".png")] if preview else [])
+        metadata = _storable(self.metadata)
+        if preview:
+            check_exposure(exposure)  # before any file is touched
         with ExitStack() as stack:
             temps = [stack.enter_context(atomic_write(target)) for target in targets]
-            write_exr(
-                temps[0], self.exr_channels(), self.metadata, half=half, full_float=_FULL_FLOAT
-            )
+            write_exr(temps[0], self.exr_channels(), metadata, half=half, full_float=_FULL_FLOAT)
             if preview:
-                write_png(temps[1], self.beauty, exposure=exposure, metadata=self.metadata)
+                write_png(temps[1], self.beauty, exposure=exposure, metadata=metadata)
         return targets
 
     @classmethod

@@ -18,10 +18,36 @@ class OutputError(ValueError):
     """An output file cannot be written where it was asked for (missing or unwritable folder)."""
 
 
+def _temp_name(path: Path, tag: str) -> str:
+    """The temporary's file name: hidden, next to ``path``, keeping its extension last."""
+    return f".{path.stem}.tmp-{tag}{path.suffix}"
+
+
+# The longest tag _create_temp uses: a 7-digit pid and a counter well past any real use.
+_LONGEST_TAG = "9999999-999999"
+
+
 def check_writable(path: str | os.PathLike[str]) -> Path:
-    """Fail early, before a long render, if ``path`` cannot be written; return it as a Path."""
+    """Fail early, before a long render, if ``path`` cannot be written; return it as a Path.
+
+    Besides the folder, this checks the names: that of ``path`` and that of its
+    temporary (longer by about 20 bytes) must both fit the file system's limit, or the
+    write would fail only after the work is done.
+    """
+    if os.fspath(path) == "":
+        raise OutputError("cannot write to an empty file name")
     path = Path(path)
     folder = path.parent
+    try:
+        name_max = os.pathconf(folder if folder.is_dir() else ".", "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    longest = max(len(os.fsencode(path.name)), len(os.fsencode(_temp_name(path, _LONGEST_TAG))))
+    if longest > name_max:
+        raise OutputError(
+            f"cannot write {path}: the file name (with its temporary's) is longer than the "
+            f"{name_max} bytes this file system allows"
+        )
     if not folder.is_dir():
         raise OutputError(f"cannot write {path}: folder {folder} does not exist")
     if not os.access(folder, os.W_OK | os.X_OK):
@@ -42,7 +68,7 @@ def _create_temp(path: Path) -> Path:
     while True:
         n = next(_counter)
         tag = f"{pid}" if n == 0 else f"{pid}-{n}"
-        temp = path.with_name(f".{path.stem}.tmp-{tag}{path.suffix}")
+        temp = path.with_name(_temp_name(path, tag))
         try:
             fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
         except FileExistsError:

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Collection, Mapping
+import sys
+import tempfile
+from collections.abc import Collection, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -125,10 +128,38 @@ def open_exr(path: str | os.PathLike[str], header_only: bool = False) -> OpenEXR
         raise ExrError(f"cannot read {path}: permission denied")
     if not OpenEXR.isOpenExrFile(os.fspath(path)):
         raise ExrError(f"cannot read {path}: not an OpenEXR file")
-    try:
-        return OpenEXR.File(os.fspath(path), separate_channels=True, header_only=header_only)
-    except RuntimeError as exc:
-        raise ExrError(f"cannot read {path}: damaged or truncated EXR file ({exc})") from exc
+    with _stderr_captured() as said:
+        try:
+            exr = OpenEXR.File(os.fspath(path), separate_channels=True, header_only=header_only)
+        except RuntimeError as exc:
+            said.append(str(exc))
+            exr = None
+    if exr is None or said or not exr.parts:
+        reason = next((line for line in said if line), "no image part")
+        raise ExrError(f"cannot read {path}: the file is corrupt or truncated ({reason})")
+    return exr
+
+
+@contextmanager
+def _stderr_captured() -> Iterator[list[str]]:
+    """Collect what C code writes to file descriptor 2 in the block, as lines.
+
+    OpenEXR's C core and its Python binding report a damaged file by printing to stderr
+    and returning what they could read; fray turns that into one error naming the file.
+    """
+    said: list[str] = []
+    sys.stderr.flush()
+    with tempfile.TemporaryFile() as sink:
+        saved = os.dup(2)
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield said
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            text = sink.read().decode("utf-8", "replace")
+            said[:0] = [" ".join(line.split()) for line in text.splitlines() if line.strip()]
 
 
 def read_exr(path: str | os.PathLike[str]) -> tuple[dict[str, np.ndarray], dict[str, Any]]:

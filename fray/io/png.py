@@ -13,7 +13,25 @@ from PIL import PngImagePlugin
 
 from fray.io.atomic import atomic_write
 
-__all__ = ["srgb_encode", "to_srgb8", "write_png"]
+__all__ = ["MAX_EXPOSURE", "check_exposure", "srgb_encode", "to_srgb8", "write_png"]
+
+# Stops either way: 2**100 scales any float32 radiance past white or below one 8-bit step,
+# so larger values mean nothing (and 2.0 ** 1e6 overflows).
+MAX_EXPOSURE = 100.0
+
+
+def check_exposure(exposure: float) -> float:
+    """``exposure`` as a float, or ValueError unless it is a finite number of stops in range."""
+    try:
+        value = float(exposure)
+    except (TypeError, ValueError):
+        raise ValueError(f"exposure must be a number of stops, got {exposure!r}") from None
+    if not (np.isfinite(value) and abs(value) <= MAX_EXPOSURE):
+        raise ValueError(
+            f"exposure must be a finite number of stops in [-{MAX_EXPOSURE:g}, {MAX_EXPOSURE:g}], "
+            f"got {exposure}"
+        )
+    return value
 
 
 def srgb_encode(linear: np.ndarray) -> np.ndarray:
@@ -36,7 +54,7 @@ def srgb_encode(linear: np.ndarray) -> np.ndarray:
 
 def to_srgb8(rgb: np.ndarray, exposure: float = 0.0) -> np.ndarray:
     """Linear RGB to 8-bit sRGB: scale by 2**exposure, clamp, encode, round half up."""
-    linear = np.asarray(rgb, dtype=np.float64) * (2.0 ** float(exposure))
+    linear = np.asarray(rgb, dtype=np.float64) * (2.0 ** check_exposure(exposure))
     encoded = srgb_encode(linear)  # float64 here, so the rounding below is not off by one
     return np.floor(encoded * 255.0 + 0.5).astype(np.uint8)
 
@@ -55,8 +73,10 @@ def write_png(
     array = np.asarray(rgb)
     if array.ndim != 3 or array.shape[2] != 3 or 0 in array.shape:
         raise ValueError(f"cannot write {path}: expected RGB of shape (H, W, 3), got {array.shape}")
-    if not np.isfinite(exposure):
-        raise ValueError(f"cannot write {path}: exposure must be finite, got {exposure}")
+    try:
+        check_exposure(exposure)
+    except ValueError as exc:
+        raise ValueError(f"cannot write {path}: {exc}") from None
     info = PngImagePlugin.PngInfo()
     for key, value in (metadata or {}).items():
         info.add_text(str(key), str(value.item() if isinstance(value, np.generic) else value))

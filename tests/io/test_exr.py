@@ -141,7 +141,7 @@ def test_read_errors(tmp_path):
     write_exr(tmp_path / "good.exr", {"Y": np.zeros((64, 64))})
     data = (tmp_path / "good.exr").read_bytes()
     (tmp_path / "cut.exr").write_bytes(data[: len(data) // 2])
-    with pytest.raises(ExrError, match="damaged or truncated"):
+    with pytest.raises(ExrError, match="corrupt or truncated"):
         read_exr(tmp_path / "cut.exr")
 
 
