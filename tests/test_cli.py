@@ -154,13 +154,9 @@ def test_malformed_set(capsys, tmp_path):
 @pytest.mark.parametrize("flag", [["-W", "0"], ["-H", "-3"], ["--spp", "0"]])
 def test_non_positive_size(capsys, tmp_path, flag):
     scene = write(tmp_path, "good.py", GOOD_SCENE)
-    before = set(tmp_path.rglob("*"))
-    with pytest.raises(SystemExit) as exc:
-        main(["render", str(scene), "-o", str(tmp_path / "out.exr"), *flag])
-    assert exc.value.code == 2
-    err = capsys.readouterr().err
-    assert "must be positive" in err and flag[1] in err
-    assert set(tmp_path.rglob("*")) == before
+    msg = run_bad(capsys, tmp_path, ["render", str(scene), "-o", str(tmp_path / "out.exr"),
+                                     *flag])
+    assert "must be positive" in msg and flag[1] in msg and "--help" in msg
 
 
 def test_nan_vertex(capsys, tmp_path):

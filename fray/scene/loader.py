@@ -13,7 +13,12 @@ from pathlib import Path
 
 from .scene import Scene
 
-__all__ = ["SceneError", "scenes_dir", "find_scene", "list_scenes", "load_scene", "parse_sets"]
+__all__ = ["MAX_SET_LENGTH", "SceneError", "scenes_dir", "find_scene", "list_scenes",
+           "load_scene", "parse_sets", "where"]
+
+# The longest --set value accepted: enough for any list a scene takes on the command line;
+# far longer ones are a mistake, and deeply nested ones would overflow Python's parser.
+MAX_SET_LENGTH = 10_000
 
 
 class SceneError(ValueError):
@@ -42,6 +47,15 @@ def find_scene(spec: str) -> Path:
     raise SceneError(f"no scene named {spec!r} (bundled scenes: {names})")
 
 
+def _is_utf8(name: str) -> bool:
+    """False for a file name whose bytes are not UTF-8 (Python keeps them as surrogates)."""
+    try:
+        name.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
+
+
 def list_scenes():
     """(name, first docstring line) of each bundled scene, sorted by name."""
     out = []
@@ -51,23 +65,26 @@ def list_scenes():
     for f in sorted(d.glob("*.py")):
         if f.name.startswith("_"):
             continue
+        if not f.is_file() or not f.stem.isprintable() or not _is_utf8(f.stem):
+            continue  # a folder, or a name that cannot be shown or typed
         try:
             doc = ast.get_docstring(ast.parse(f.read_text(encoding="utf-8"))) or ""
-        except SyntaxError:
-            doc = "(syntax error)"
+        except (SyntaxError, ValueError):  # ValueError: UnicodeDecodeError, NUL bytes
+            doc = "(cannot be parsed)"
+        except OSError as e:
+            doc = f"(cannot be read: {e.strerror or e})"
         out.append((f.stem, doc.strip().splitlines()[0] if doc.strip() else ""))
     return out
 
 
-def _where(exc: BaseException, path: Path) -> str:
-    """file:line of the innermost frame inside the scene file (or the last frame)."""
+def where(exc: BaseException, path: Path) -> str:
+    """file:line of the innermost frame inside the scene file, else the file itself."""
     frames = traceback.extract_tb(exc.__traceback__)
     target = str(path.resolve())
     inside = [f for f in frames if str(Path(f.filename).resolve()) == target]
-    f = (inside or frames or [None])[-1]
-    if f is None:
+    if not inside:
         return str(path)
-    return f"{f.filename}:{f.lineno}"
+    return f"{inside[-1].filename}:{inside[-1].lineno}"
 
 
 def _import(path: Path):
@@ -80,8 +97,11 @@ def _import(path: Path):
         spec.loader.exec_module(module)
     except SyntaxError as e:
         raise SceneError(f"{e.filename}:{e.lineno}: syntax error: {e.msg}") from None
+    except SystemExit as e:
+        raise SceneError(f"{where(e, path)}: the scene called sys.exit({e.code!r}) while "
+                         "being imported") from None
     except Exception as e:
-        raise SceneError(f"{_where(e, path)}: error while importing the scene: "
+        raise SceneError(f"{where(e, path)}: error while importing the scene: "
                          f"{type(e).__name__}: {e}") from None
     return module
 
@@ -93,11 +113,17 @@ def parse_sets(items) -> dict:
         key, sep, raw = item.partition("=")
         key = key.strip()
         if not sep or not key.isidentifier():
-            raise SceneError(f"--set expects key=value with a Python name as key, got {item!r}")
+            shown = item if len(item) <= 60 else item[:60] + "..."
+            raise SceneError(f"--set expects key=value with a Python name as key, got {shown!r}")
+        if len(raw) > MAX_SET_LENGTH:
+            raise SceneError(f"--set {key}: the value is {len(raw)} characters long "
+                             f"(at most {MAX_SET_LENGTH})")
         try:
             params[key] = ast.literal_eval(raw)
-        except (ValueError, SyntaxError):
-            params[key] = raw
+        except (SyntaxError, ValueError, TypeError, MemoryError, RecursionError) as e:
+            if "digits" in str(e):  # an integer past Python's int-from-text limit
+                raise SceneError(f"--set {key}: {e}") from None
+            params[key] = raw  # not a Python literal: the text itself
     return params
 
 
@@ -119,8 +145,10 @@ def load_scene(spec: str, params: dict | None = None, entry: str = "scene"):
                              f"(its parameters: {known})")
     try:
         result = fn(**params)
+    except SystemExit as e:
+        raise SceneError(f"{where(e, path)}: {entry}() called sys.exit({e.code!r})") from None
     except Exception as e:
-        raise SceneError(f"{_where(e, path)}: error in {entry}(): {type(e).__name__}: {e}") \
+        raise SceneError(f"{where(e, path)}: error in {entry}(): {type(e).__name__}: {e}") \
             from None
     if entry == "scene" and not isinstance(result, Scene):
         raise SceneError(f"{path}: scene() returned {type(result).__name__}, "
