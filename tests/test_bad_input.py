@@ -177,6 +177,14 @@ BODY_CASES = [
     ("return fray.Scene(camera=fray.look_at((0, 0, 5)), lights=['lamp'])", "not a fray light"),
     ("return fray.Scene(camera=fray.look_at((0, 0, 5)), max_depth=2.5)", "max_depth"),
     ("return fray.Scene(camera=fray.look_at((0, 0, 5)), max_depth=1000)", "max_depth"),
+    # malformed or too deep object trees: one line naming the file, whatever the engine says
+    ("return fray.Scene(camera=fray.look_at((0, 0, 5)), objects=[fray.Object(1, None)])",
+     "bad.py"),
+    ("return fray.Scene(camera=fray.look_at((0, 0, 5)), objects=[fray.Group((1, 2))])",
+     "bad.py"),
+    ("import functools; from fray.geometry.primitives import sphere; "
+     "return fray.Scene(camera=fray.look_at((0, 0, 5)), objects=[functools.reduce("
+     "fray.group, [fray.obj(sphere()) for _ in range(1200)])])", "bad.py"),
 ]
 
 
@@ -313,6 +321,32 @@ def test_disk_full_during_the_save_keeps_the_image(capsys, tmp_path, monkeypatch
     assert sorted(p.name for p in tmp_path.iterdir()) == ["good.py", "out.partial.exr"]
 
 
+def test_partial_that_cannot_be_written_goes_to_the_temporary_folder(capsys, tmp_path,
+                                                                     monkeypatch):
+    import tempfile
+
+    import fray.engine.image as image_module
+
+    real = image_module.write_exr
+    spare = tmp_path / "spare"
+    spare.mkdir()
+    monkeypatch.setattr(tempfile, "gettempdir", lambda: str(spare))
+
+    def failing_write(path, *a, **k):
+        if spare not in path.parents:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(path, *a, **k)
+
+    monkeypatch.setattr(image_module, "write_exr", failing_write)
+    _render_sending(monkeypatch, signal.SIGINT)
+    scene = write(tmp_path, "good.py", scene_text())
+    assert main(args(scene, tmp_path / "out.exr")) == 2
+    msg = one_error_line(capsys.readouterr().err)
+    assert f"kept in {spare / 'out.partial.exr'}" in msg
+    assert fray.Image.load(spare / "out.partial.exr").metadata["rows_done"] == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["good.py", "spare"]
+
+
 # -- signals ---------------------------------------------------------------------------------------
 
 
@@ -349,12 +383,12 @@ def _saves_sending(monkeypatch, signum, count=1):
 
     real = image_module.write_exr
 
-    def write(*a, **k):
+    def signalling_write(*a, **k):
         for _ in range(count):
             os.kill(os.getpid(), signum)
         return real(*a, **k)
 
-    monkeypatch.setattr(image_module, "write_exr", write)
+    monkeypatch.setattr(image_module, "write_exr", signalling_write)
 
 
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
@@ -508,6 +542,9 @@ def _builders():
         "directional_light": lambda f, v: scene_with(
             objects=obj(fray.matte()),
             lights=[fray.directional_light(**{"direction": (0, -1, 0), f: v})]),
+        "Camera": lambda f, v: fray.Scene(
+            camera=fray.Camera(**{"eye": (0, 1, 4), "target": (0, 0.4, 0), f: v}),
+            objects=obj(fray.matte()), lights=[light]),
         "look_at": lambda f, v: fray.Scene(
             camera=fray.look_at(**{"eye": (0, 1, 4), f: v}), objects=obj(fray.matte()),
             lights=[light]),
@@ -525,6 +562,7 @@ FIELDS = {
     "sphere_light": ["center", "radius", "color", "intensity", "samples"],
     "rect_light": ["corner", "edge1", "edge2", "color", "intensity", "samples"],
     "directional_light": ["direction", "color", "intensity"],
+    "Camera": ["eye", "target", "up", "fov"],
     "look_at": ["eye", "target", "up", "fov"],
     "Sky": ["horizon", "zenith"],
     "Scene": ["ambient", "max_depth", "background"],
