@@ -112,9 +112,10 @@ def _info(args):
     from .io.info import describe_exr
 
     try:
-        print(describe_exr(args.file))
+        text = describe_exr(args.file)
     except (OSError, ValueError) as e:
         raise CliError(str(e)) from e
+    print(text)
     return 0
 
 
@@ -299,6 +300,9 @@ def main(argv=None) -> int:
     """Run the command line ``argv`` (default: sys.argv[1:]); return the exit status."""
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     debug = _debugging(argv)
+    for stream in (sys.stdout, sys.stderr):  # file names that are not UTF-8 print escaped
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="backslashreplace")
     try:
         with warnings.catch_warnings():
             if not debug:  # numpy's overflow/invalid-value notes from scene code are noise
@@ -312,6 +316,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("fray: interrupted; nothing written", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `fray scenes | head -1`: the reader has all it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit
+        return 128 + 13  # as if killed by SIGPIPE
     except Exception as e:  # a bug in fray: still one line, the traceback on request
         if debug:
             traceback.print_exc()

@@ -292,11 +292,14 @@ def test_output_that_cannot_be(capsys, tmp_path, where):
     assert where.split("/")[0] in msg
 
 
-def test_scene_file_name_that_is_not_utf8(capsys, tmp_path):
-    name = os.fsdecode(b"sc\xffne.py")
-    scene = write(tmp_path, name, scene_text())
-    out = tmp_path / "o.exr"
-    assert main(args(scene, out)) == 0, capsys.readouterr().err
+def test_scene_file_name_that_is_not_utf8(capsys, tmp_path, monkeypatch):
+    """The default output takes the scene's name, bytes and all; the metadata escapes them."""
+    monkeypatch.chdir(tmp_path)
+    scene = write(tmp_path, os.fsdecode(b"sc\xffne.py"), scene_text())
+    assert main(["render", str(scene), "-W", "8", "-H", "6", "--quiet"]) == 0, \
+        capsys.readouterr().err
+    out = tmp_path / "renders" / os.fsdecode(b"sc\xffne.exr")
+    assert out.is_file() and out.with_suffix(".png").is_file()
     assert "sc\\xffne.py" in fray.Image.load(out).metadata["scene"]
 
 
@@ -456,6 +459,13 @@ def test_info_on_a_damaged_exr(capfd, tmp_path, damage):
     assert str(bad) in msg and ("corrupt" in msg or "not an OpenEXR" in msg)
 
 
+def test_info_on_a_file_name_that_is_not_utf8(capsys, tmp_path):
+    path = tmp_path / os.fsdecode(b"r\xe9nder.exr")
+    _good_exr(path)
+    assert main(["info", str(path)]) == 0
+    assert "r\\udce9nder.exr" in capsys.readouterr().out  # the byte, escaped
+
+
 @pytest.mark.parametrize("what", ["missing", "folder"])
 def test_info_on_something_else(capsys, tmp_path, what):
     target = tmp_path / ("x.exr" if what == "missing" else "")
@@ -591,6 +601,7 @@ OPTION_VALUES = st.one_of(
                      str(2**64), str(2**63), "0x10", " 4", "٣"]),
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
     st.integers(-(2**70), 2**70).map(str),
+    st.text(max_size=40),
 )
 SMALL = st.sampled_from(["8", "6", "1", "0", "-2", "x", "nan", "1e9", str(10**20)])
 
@@ -618,3 +629,22 @@ def test_fuzz_render_options(capsys, tmp_path_factory, width, height, option, va
         assert rc == 2
         one_error_line(err)
         assert sorted(p.name for p in folder.iterdir()) == ["good.py"]
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(name=st.text(max_size=300).filter(lambda n: ".." not in n))  # stay in the folder
+def test_fuzz_output_names(capsys, tmp_path_factory, name):
+    """Any output name inside a folder: rendered there, or one error line and no file."""
+    folder = tmp_path_factory.mktemp("names")
+    scene = write(folder, "good.py", scene_text())
+    rc = main(["render", str(scene), "-o", str(folder) + os.sep + name + ".exr",
+               "-W", "4", "-H", "3", "--quiet"])
+    err = capsys.readouterr().err
+    made = sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.name != "good.py")
+    if rc == 0:
+        assert len(made) == 2 and not any(".tmp-" in m for m in made), made
+    else:
+        assert rc == 2, err
+        one_error_line(err)
+        assert made == []

@@ -107,7 +107,7 @@ def write_exr(
 
     with atomic_write(path) as temp, OpenEXR.File(header, pixels) as exr:
         try:
-            exr.write(os.fspath(temp))
+            exr.write(os.fsencode(temp))  # bytes: file names need not be UTF-8
         except RuntimeError as exc:
             raise ExrError(f"cannot write {path}: {exc}") from exc
     return Path(path)
@@ -126,11 +126,11 @@ def open_exr(path: str | os.PathLike[str], header_only: bool = False) -> OpenEXR
         raise ExrError(f"cannot read {path}: not a file")
     if not os.access(path, os.R_OK):
         raise ExrError(f"cannot read {path}: permission denied")
-    if not OpenEXR.isOpenExrFile(os.fspath(path)):
+    if not _has_exr_magic(path):
         raise ExrError(f"cannot read {path}: not an OpenEXR file")
     with _stderr_captured() as said:
         try:
-            exr = OpenEXR.File(os.fspath(path), separate_channels=True, header_only=header_only)
+            exr = OpenEXR.File(os.fsencode(path), separate_channels=True, header_only=header_only)
         except RuntimeError as exc:
             said.append(str(exc))
             exr = None
@@ -138,6 +138,18 @@ def open_exr(path: str | os.PathLike[str], header_only: bool = False) -> OpenEXR
         reason = next((line for line in said if line), "no image part")
         raise ExrError(f"cannot read {path}: the file is corrupt or truncated ({reason})")
     return exr
+
+
+_MAGIC = b"\x76\x2f\x31\x01"  # the first 4 bytes of every OpenEXR file
+
+
+def _has_exr_magic(path: Path) -> bool:
+    """OpenEXR.isOpenExrFile, for any file name (it takes only UTF-8 text)."""
+    try:
+        with open(path, "rb") as f:
+            return f.read(4) == _MAGIC
+    except OSError as exc:
+        raise ExrError(f"cannot read {path}: {exc.strerror or exc}") from exc
 
 
 @contextmanager
