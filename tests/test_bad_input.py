@@ -164,6 +164,18 @@ def test_failing_import(capsys, tmp_path, code, names):
     assert str(scene) in msg and names in msg
 
 
+@pytest.mark.parametrize("content", [b"import fray\x00\n", b"x = '\xff\xfe'\n", None],
+                         ids=["nul byte", "not utf-8", "a folder"])
+def test_scene_file_that_is_not_python(capsys, tmp_path, content):
+    scene = tmp_path / "odd.py"
+    if content is None:
+        scene.mkdir()
+    else:
+        scene.write_bytes(content)
+    msg = run_bad(capsys, tmp_path, args(scene, tmp_path / "out.exr"))
+    assert str(scene) in msg
+
+
 BODY_CASES = [
     ("return 1 / 0", "ZeroDivisionError"),
     ("return scene()", "RecursionError"),
@@ -404,6 +416,35 @@ def test_signal_during_the_final_save_finishes_it(capsys, tmp_path, monkeypatch,
     assert "while saving" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["good.py", "out.exr", "out.png"]
     assert fray.Image.load(out).metadata["rows_done"] == 6
+
+
+def test_sigterm_twice_during_a_real_save(tmp_path):
+    """The issue's case, in a real process: SIGTERM as soon as the temporary appears, a
+    second 50 ms later; the full image is kept and no temporary survives."""
+    import time
+
+    scene = write(tmp_path, "good.py", scene_text())
+    out = tmp_path / "out.exr"
+    proc = subprocess.Popen([sys.executable, "-m", "fray.cli", "render", str(scene), "-o",
+                             str(out), "-W", "700", "-H", "700", "--quiet"],
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 100
+    while proc.poll() is None and time.monotonic() < deadline:
+        if any(p.name.startswith(".out.tmp-") for p in tmp_path.iterdir()):
+            proc.send_signal(signal.SIGTERM)
+            time.sleep(0.05)
+            proc.send_signal(signal.SIGTERM)
+            break
+        time.sleep(0.001)
+    else:
+        proc.kill()
+        proc.communicate()
+        pytest.skip("the save was over before a signal could be sent")
+    _, err = proc.communicate(timeout=100)
+    assert proc.returncode == 143, err
+    assert "while saving" in err and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["good.py", "out.exr", "out.png"]
+    assert fray.Image.load(out).metadata["rows_done"] == 700
 
 
 def test_second_ctrl_c_during_the_partial_save_loses_nothing(capsys, tmp_path, monkeypatch):

@@ -96,7 +96,8 @@ def _import(path: Path):
     try:
         spec.loader.exec_module(module)
     except SyntaxError as e:
-        raise SceneError(f"{e.filename}:{e.lineno}: syntax error: {e.msg}") from None
+        loc = f"{e.filename or path}:{e.lineno}" if e.lineno else str(e.filename or path)
+        raise SceneError(f"{loc}: syntax error: {e.msg}") from None
     except SystemExit as e:
         raise SceneError(f"{where(e, path)}: the scene called sys.exit({e.code!r}) while "
                          "being imported") from None
