@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Collection, Mapping
+import sys
+import tempfile
+from collections.abc import Collection, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -104,7 +107,7 @@ def write_exr(
 
     with atomic_write(path) as temp, OpenEXR.File(header, pixels) as exr:
         try:
-            exr.write(os.fspath(temp))
+            exr.write(os.fsencode(temp))  # bytes: file names need not be UTF-8
         except RuntimeError as exc:
             raise ExrError(f"cannot write {path}: {exc}") from exc
     return Path(path)
@@ -123,12 +126,52 @@ def open_exr(path: str | os.PathLike[str], header_only: bool = False) -> OpenEXR
         raise ExrError(f"cannot read {path}: not a file")
     if not os.access(path, os.R_OK):
         raise ExrError(f"cannot read {path}: permission denied")
-    if not OpenEXR.isOpenExrFile(os.fspath(path)):
+    if not _has_exr_magic(path):
         raise ExrError(f"cannot read {path}: not an OpenEXR file")
+    with _stderr_captured() as said:
+        try:
+            exr = OpenEXR.File(os.fsencode(path), separate_channels=True, header_only=header_only)
+        except RuntimeError as exc:
+            said.append(str(exc))
+            exr = None
+    if exr is None or said or not exr.parts:
+        reason = next((line for line in said if line), "no image part")
+        raise ExrError(f"cannot read {path}: the file is corrupt or truncated ({reason})")
+    return exr
+
+
+_MAGIC = b"\x76\x2f\x31\x01"  # the first 4 bytes of every OpenEXR file
+
+
+def _has_exr_magic(path: Path) -> bool:
+    """OpenEXR.isOpenExrFile, for any file name (it takes only UTF-8 text)."""
     try:
-        return OpenEXR.File(os.fspath(path), separate_channels=True, header_only=header_only)
-    except RuntimeError as exc:
-        raise ExrError(f"cannot read {path}: damaged or truncated EXR file ({exc})") from exc
+        with open(path, "rb") as f:
+            return f.read(4) == _MAGIC
+    except OSError as exc:
+        raise ExrError(f"cannot read {path}: {exc.strerror or exc}") from exc
+
+
+@contextmanager
+def _stderr_captured() -> Iterator[list[str]]:
+    """Collect what C code writes to file descriptor 2 in the block, as lines.
+
+    OpenEXR's C core and its Python binding report a damaged file by printing to stderr
+    and returning what they could read; fray turns that into one error naming the file.
+    """
+    said: list[str] = []
+    sys.stderr.flush()
+    with tempfile.TemporaryFile() as sink:
+        saved = os.dup(2)
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield said
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            text = sink.read().decode("utf-8", "replace")
+            said[:0] = [" ".join(line.split()) for line in text.splitlines() if line.strip()]
 
 
 def read_exr(path: str | os.PathLike[str]) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
