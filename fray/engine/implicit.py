@@ -14,11 +14,10 @@ import numpy as np
 from ..expr import compile_tape, gradient
 from ..expr.kernels import eval_points
 from ..expr.node import nodes_in_order
+from ..expr.ops import JUMPS as _JUMPS
 from .implicit_kernels import FLAG_NAN, STATUS_LIMIT, clip_to_box, march
 
 __all__ = ["ImplicitSurface", "TraceStats"]
-
-_JUMPS = frozenset({"floor", "select", "lt", "le", "sign", "atan2"})
 
 
 @dataclass

@@ -2,6 +2,8 @@
 
 An interval with NaN bounds means "undefined everywhere in the box"; a partly
 undefined operation widens its upper bound to +inf, since NaN counts as outside.
+Every row of `ops.TABLE` needs a branch in `_interval_op` (the common ops also
+have a fast path in `run_intervals`).
 """
 
 import math
@@ -28,6 +30,8 @@ from .opcodes import (  # numeric op codes, frozen into the kernels
     NEG,
     NOISE,
     NOISE_DX,
+    NOISE_DY,
+    NOISE_DZ,
     POW,
     POWI,
     SELECT,
@@ -308,8 +312,10 @@ def _interval_op(op, ci, lo, hi, a, b, c, k):
                 rl, rh = _ipow(al, ah, bl, bh)
             elif op == NOISE:
                 rl, rh = _inoise(al, ah, bl, bh, lo[c, k], hi[c, k], -1)
-            else:  # NOISE_DX, NOISE_DY, NOISE_DZ
+            elif op == NOISE_DX or op == NOISE_DY or op == NOISE_DZ:
                 rl, rh = _inoise(al, ah, bl, bh, lo[c, k], hi[c, k], op - NOISE_DX)
+            else:  # not an op: "undefined", which tests/expr/test_ops.py catches
+                rl, rh = NAN, NAN
     return rl, rh
 
 

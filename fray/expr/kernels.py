@@ -4,8 +4,9 @@ Each interpreter runs the tape instruction-major over a chunk of points, so the
 cost of decoding an instruction is shared by the whole chunk.  They are
 compiled once into the package cache and serve every field of every scene.
 
-Semantics follow `scalar.py` exactly (min/max ignore NaN, comparisons give
-1.0/0.0, powi is an integer power).  Intervals are conservative enclosures; an
+Semantics follow the `numpy` column of `ops.TABLE` exactly (min/max ignore NaN,
+comparisons give 1.0/0.0, powi is an integer power); every row of the table needs
+a branch in `run_points`.  Intervals are conservative enclosures; an
 interval with NaN bounds means "undefined everywhere in the box".
 """
 

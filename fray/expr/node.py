@@ -15,21 +15,12 @@ from __future__ import annotations
 import math
 import weakref
 
+from .ops import ARITY, COMMUTATIVE
+from .ops import OPS as _ROWS
+
 __all__ = ["Expr", "const", "var", "is_expr", "OPS", "TracedBoolError"]
 
-# op name -> arity.  The numba interpreters in `kernels.py` implement each of these.
-OPS = {
-    "const": 0, "var": 0,
-    "add": 2, "sub": 2, "mul": 2, "div": 2, "neg": 1,
-    "abs": 1, "sign": 1, "sqrt": 1, "exp": 1, "log": 1,
-    "sin": 1, "cos": 1, "tan": 1, "atan2": 2,
-    "pow": 2, "powi": 1,  # powi: integer exponent stored in `value`
-    "min": 2, "max": 2, "floor": 1,
-    "lt": 2, "le": 2, "select": 3,
-    "noise": 3, "noise_dx": 3, "noise_dy": 3, "noise_dz": 3,
-}
-
-_COMMUTATIVE = {"add", "mul", "min", "max"}
+OPS = ARITY  # op name -> arity, from the one table in `ops.py`
 
 
 class TracedBoolError(TypeError):
@@ -80,13 +71,13 @@ class Expr:
         return (Expr, (self.op, self.args, self.value))
 
     def __repr__(self):
-        if self.op == "const":
+        param = _ROWS[self.op].param
+        if param == "float":
             return repr(self.value)
-        if self.op == "var":
+        if param == "name":
             return str(self.value)
-        if self.op == "powi":
-            return f"powi({self.args[0]!r}, {self.value})"
-        return f"{self.op}({', '.join(repr(a) for a in self.args)})"
+        args = [repr(a) for a in self.args] + ([str(self.value)] if param else [])
+        return f"{self.op}({', '.join(args)})"
 
     # -- Python protocol guards -------------------------------------------------
     def __bool__(self):
@@ -227,12 +218,16 @@ def _operand(x):
 def make(op, *args, value=None) -> Expr:
     """Build a node, folding constants and applying local simplifications."""
     args = tuple(lift(a) for a in args)
+    arity = ARITY.get(op)
+    if arity != len(args):
+        raise ValueError(f"unknown op {op!r}" if arity is None
+                         else f"{op} takes {arity} arguments, got {len(args)}")
     if args and all(a.is_const for a in args):
         return const(_fold(op, [a.value for a in args], value))
     simplified = _simplify(op, args, value)
     if simplified is not None:
         return simplified
-    if op in _COMMUTATIVE and args[0].is_const and not args[1].is_const:
+    if op in COMMUTATIVE and args[0].is_const and not args[1].is_const:
         args = (args[1], args[0])  # canonical order: constants last, shares more nodes
     return Expr(op, args, value)
 

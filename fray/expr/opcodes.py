@@ -1,6 +1,10 @@
-"""Numeric op codes of the tape, as module constants that numba freezes into kernels."""
+"""Numeric op codes of the tape, as module constants that numba freezes into kernels.
 
-from .tape import OPCODES
+Plain ints read from `ops.TABLE`, one per row, named as the op in capitals
+(`tests/expr/test_ops.py` checks that none is missing).
+"""
+
+from .ops import OPCODES
 
 CONST = OPCODES["const"]
 VAR = OPCODES["var"]

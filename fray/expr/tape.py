@@ -1,5 +1,7 @@
 """Flatten a DAG into a tape: a linear list of (op, dst, a, b, c) over a few registers.
 
+Opcodes and what a node's `value` means come from `ops.TABLE`.
+
 The numba interpreters (`kernels.py`) run any tape, so a new field costs no
 compilation.  Registers are reused once a value's last reader has run
 (linear-scan allocation), so a 5,000-node field needs only as many registers
@@ -13,14 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .node import Expr, const, nodes_in_order
+from .ops import OPCODES, OPS
 
 __all__ = ["Tape", "OPCODES", "compile_tape"]
-
-OPCODES = {name: i for i, name in enumerate([
-    "const", "var", "add", "sub", "mul", "div", "neg", "abs", "sign", "sqrt", "exp", "log",
-    "sin", "cos", "tan", "atan2", "pow", "powi", "min", "max", "floor", "lt", "le",
-    "select", "noise", "noise_dx", "noise_dy", "noise_dz",
-])}
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,14 +70,13 @@ def compile_tape(outputs, variables=("x", "y", "z")) -> Tape:
         code[i, 0] = OPCODES[n.op]
         code[i, 1] = dst
         code[i, 2:2 + len(srcs)] = srcs
-        if n.op == "const":
-            consts[i] = n.value
-        elif n.op == "powi":
-            consts[i] = n.value
-        elif n.op == "var":
+        param = OPS[n.op].param
+        if param == "name":
             if n.value not in var_index:
                 raise ValueError(
                     f"the expression uses a variable {n.value!r}, expected only {variables}")
             code[i, 2] = var_index[n.value]
+        elif param:  # a literal or an exponent
+            consts[i] = n.value
     out_regs = np.array([reg_of[index[id(o)]] for o in outs], dtype=np.int32)
     return Tape(code, consts, max(nregs, 1), out_regs, tuple(variables))
