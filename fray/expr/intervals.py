@@ -264,7 +264,7 @@ def _interval_op(op, ci, lo, hi, a, b, c, k):
                     rl, rh = NAN, NAN
                 elif cl > 0.0 or ch < 0.0:  # condition certainly true (non-zero)
                     rl, rh = bl, bh
-                elif ch == 0.0:  # certainly false
+                elif cl == 0.0 and ch == 0.0:  # certainly false
                     rl, rh = bl2, bh2
                 else:
                     rl = fmin(bl, bl2)

@@ -157,7 +157,9 @@ def run_points(code, consts, regs, inp, n):
                 if x < 0.0 and y != np.floor(y):
                     regs[d, k] = NAN
                 elif x == 0.0 and y < 0.0:
-                    regs[d, k] = INF
+                    # as NumPy: -0.0 to an odd negative integer is -inf
+                    odd = y == np.floor(y) and y % 2.0 == 1.0
+                    regs[d, k] = -INF if odd and math.copysign(1.0, x) < 0.0 else INF
                 else:
                     regs[d, k] = x**y
         elif op == NOISE:
