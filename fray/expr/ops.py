@@ -12,6 +12,7 @@ Adding an op: one row here (its opcode is its position; append it), one constant
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -37,10 +38,15 @@ class Op:
 
 
 def _make(op, *args, value=None):
-    """`node.make`, looked up when a rule runs, since node.py imports this table."""
-    from .node import make
+    return _node().make(op, *args, value=value)
 
-    return make(op, *args, value=value)
+
+@functools.cache
+def _node():
+    """The node module, found when a rule first runs: node.py imports this table."""
+    from . import node
+
+    return node
 
 
 def _powi(a, n):
