@@ -1,7 +1,8 @@
 """Traced closures: record Python functions as expression DAGs and run them in numba.
 
 `node` builds the DAG, `functions` and `vec` are what users call, `diff` gives
-exact derivatives, `tape` flattens a DAG for the interpreters in `kernels`.
+exact derivatives, `tape` flattens a DAG for the interpreters in `kernels`;
+`ops` is the one table of ops all of them read.
 """
 
 from .diff import derivative, gradient

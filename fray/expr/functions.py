@@ -2,7 +2,7 @@
 
 A scene written with these runs unchanged on floats (to test it), on arrays (to
 plot it) and under tracing (to render it).  On traced values they record a DAG
-node; otherwise they compute with NumPy's semantics (`scalar.py`).
+node; otherwise they compute with the op's NumPy semantics (`ops.TABLE`, via `scalar.py`).
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def abs(x):  # noqa: A001 - deliberately mirrors the builtin
     """|x|; also what Python's builtin abs() does on a traced value."""
     if isinstance(x, Expr):
         return make("abs", x)
-    return _result(np.abs(x))
+    return _result(apply_numpy("abs", [x]))
 
 
 def _binary(op, a, b):
@@ -74,8 +74,7 @@ def pow(a, b):  # noqa: A001
     """a ** b.  Integer exponents work for negative a; others give NaN there."""
     if _traced(a, b):
         return power(a, b)
-    with np.errstate(all="ignore"):
-        return _result(np.power(np.asarray(a, dtype=np.float64), b))
+    return _result(apply_numpy("pow", [a, b]))
 
 
 def min(a, b, *rest):  # noqa: A001
@@ -115,7 +114,7 @@ def select(cond, a, b):
     """`a` where `cond` holds (is non-zero), else `b`: the traced form of `a if cond else b`."""
     if _traced(cond, a, b):
         return make("select", cond, a, b)
-    return _result(np.where(np.asarray(cond) != 0, a, b))
+    return _result(apply_numpy("select", [cond, a, b]))
 
 
 def logical_and(a, b):
