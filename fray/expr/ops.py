@@ -30,7 +30,7 @@ class Op:
 
     name: str
     arity: int
-    numpy: Callable | None  # NumPy semantics on float64 arrays: the kernels' reference
+    numpy: Callable | None  # NumPy semantics on float64 arrays (a `param` last): the oracle
     derivative: Callable | None
     param: str | None = None  # what `Expr.value` holds: "float", "int" or a variable "name"
     jump: bool = False  # discontinuous somewhere: no mean-value bound on the field
