@@ -4,8 +4,9 @@ Each interpreter runs the tape instruction-major over a chunk of points, so the
 cost of decoding an instruction is shared by the whole chunk.  They are
 compiled once into the package cache and serve every field of every scene.
 
-Semantics follow `scalar.py` exactly (min/max ignore NaN, comparisons give
-1.0/0.0, powi is an integer power).  Intervals are conservative enclosures; an
+Semantics follow the `numpy` column of `ops.TABLE` exactly (min/max ignore NaN,
+comparisons give 1.0/0.0, powi is an integer power); every row of the table needs
+a branch in `run_points`.  Intervals are conservative enclosures; an
 interval with NaN bounds means "undefined everywhere in the box".
 """
 
@@ -156,7 +157,9 @@ def run_points(code, consts, regs, inp, n):
                 if x < 0.0 and y != np.floor(y):
                     regs[d, k] = NAN
                 elif x == 0.0 and y < 0.0:
-                    regs[d, k] = INF
+                    # as NumPy: -0.0 to an odd negative integer is -inf
+                    odd = y == np.floor(y) and y % 2.0 == 1.0
+                    regs[d, k] = -INF if odd and math.copysign(1.0, x) < 0.0 else INF
                 else:
                     regs[d, k] = x**y
         elif op == NOISE:
