@@ -42,8 +42,9 @@ def find_scene(spec: str) -> Path:
     raise SceneError(f"no scene named {spec!r} (bundled scenes: {names})")
 
 
-def list_scenes():
-    """(name, first docstring line) of each bundled scene, sorted by name."""
+def list_scenes(entry: str = "scene"):
+    """(name, first docstring line) of each bundled module defining `entry()` (scene, or
+    image for `fray image` modules), sorted by name."""
     out = []
     d = scenes_dir()
     if not d.is_dir():
@@ -52,7 +53,10 @@ def list_scenes():
         if f.name.startswith("_"):
             continue
         try:
-            doc = ast.get_docstring(ast.parse(f.read_text(encoding="utf-8"))) or ""
+            tree = ast.parse(f.read_text(encoding="utf-8"))
+            if not any(isinstance(n, ast.FunctionDef) and n.name == entry for n in tree.body):
+                continue
+            doc = ast.get_docstring(tree) or ""
         except SyntaxError:
             doc = "(syntax error)"
         out.append((f.stem, doc.strip().splitlines()[0] if doc.strip() else ""))
