@@ -45,6 +45,7 @@ def _parser():
     sub.add_parser("scenes", help="list the bundled scenes")
     i = sub.add_parser("info", help="describe an EXR file: size, channels, metadata")
     i.add_argument("file")
+    _image_parser(sub)
     return p
 
 
@@ -141,11 +142,55 @@ def _info(args):
     return 0
 
 
+def _image_parser(sub):
+    m = sub.add_parser("image", help="render a functional image module (image(**params)) "
+                       "to EXR and a PNG preview")
+    m.add_argument("module", help="path to a .py module defining image(**params) -> a "
+                   "function (x, y) -> colour, or the name of one in scenes/")
+    m.add_argument("-o", "--output", help="output .exr (default: renders/<module>.exr)")
+    m.add_argument("-W", "--width", type=_positive(int), default=640)
+    m.add_argument("-H", "--height", type=_positive(int), default=320)
+    m.add_argument("--spp", type=_positive(int), default=4, help="samples per pixel")
+    m.add_argument("--seed", type=int, default=0)
+    m.add_argument("--backend", choices=("auto", "tape", "numpy"), default="auto")
+    m.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                   help="pass a parameter to the module's image() (repeatable)")
+
+
+def _image(args):
+    """`fray image`: load the module's image(), render it, save EXR (float) + PNG."""
+    from .image import ImageError, render_image
+    from .io.atomic import check_writable
+    from .scene.loader import SceneError, load_scene, parse_sets
+
+    try:
+        fn, path = load_scene(args.module, parse_sets(args.sets), entry="image")
+        if not callable(fn):
+            raise SceneError(f"{path}: image() returned {type(fn).__name__}, expected a "
+                             "function (x, y) -> colour")
+        out = Path(args.output) if args.output else Path("renders") / f"{path.stem}.exr"
+        if out.suffix.lower() != ".exr":
+            raise SceneError(f"output must be an .exr file, got {out}")
+        if not args.output:
+            out.parent.mkdir(parents=True, exist_ok=True)
+        check_writable(out)
+        img = render_image(fn, args.width, args.height, spp=args.spp, seed=args.seed,
+                           backend=args.backend, metadata={"scene": str(path)})
+        written = img.save(out)
+    except (SceneError, ImageError, OSError, ValueError) as e:
+        return _fail(str(e))
+    print(f"{' and '.join(str(w) for w in written)}: {args.width}x{args.height}, {args.spp} "
+          f"spp, {img.metadata['image_backend']}, {img.metadata['render_time']:.2f} s",
+          file=sys.stderr)
+    return 0
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     if args.command is None:
         args = _parser().parse_args(["render", *(argv or [])])
-    return {"render": _render, "scenes": _scenes, "info": _info}[args.command](args)
+    return {"render": _render, "scenes": _scenes, "info": _info,
+            "image": _image}[args.command](args)
 
 
 if __name__ == "__main__":
