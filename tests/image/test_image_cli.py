@@ -1,6 +1,7 @@
 """`fray image`: success writes float EXR + PNG; bad input is exit 2 with one message."""
 
-import textwrap
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -8,23 +9,8 @@ from fray.cli import main
 from fray.io.exr import read_exr
 from fray.scene.loader import list_scenes
 
-
-def write(tmp_path, name, text):
-    p = tmp_path / name
-    p.write_text(textwrap.dedent(text), encoding="utf-8")
-    return p
-
-
-def run_bad(capsys, tmp_path, argv):
-    before = set(tmp_path.rglob("*"))
-    rc = main(argv)
-    err = capsys.readouterr().err
-    assert rc == 2, err
-    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1, err
-    assert lines[0].startswith("fray: error: ")
-    assert set(tmp_path.rglob("*")) == before
-    return lines[0]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from test_cli import run_bad, write  # noqa: E402  (exit 2, one message, no new file)
 
 
 def test_fray_image_writes_a_float_exr_and_a_png(tmp_path, capsys):
