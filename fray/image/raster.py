@@ -35,7 +35,7 @@ def srgb_decode(encoded: np.ndarray) -> np.ndarray:
 
 def load_raster(path: str | os.PathLike[str], srgb: bool = True) -> np.ndarray:
     """Pixels of a PNG (or any format Pillow reads) or an EXR as (H, W, 1 or 3) float64
-    linear values. 8-bit files are sRGB-decoded unless `srgb=False`."""
+    linear values. Integer (8/16-bit) files are sRGB-decoded unless `srgb=False`."""
     path = Path(path)
     try:
         if path.suffix.lower() == ".exr":
@@ -53,16 +53,15 @@ def load_raster(path: str | os.PathLike[str], srgb: bool = True) -> np.ndarray:
         from PIL import Image as PILImage
 
         with PILImage.open(path) as im:
-            grey = im.mode in ("1", "L", "LA", "I", "I;16", "F")
-            arr = np.asarray(im.convert("F" if im.mode in ("I", "I;16", "F") else
-                                        "L" if grey else "RGB"), dtype=np.float64)
-            top = 65535.0 if im.mode in ("I", "I;16") else 1.0 if im.mode == "F" else 255.0
+            top = {"F": 1.0, "I": 65535.0, "I;16": 65535.0}.get(im.mode, 255.0)
+            mode = "F" if top != 255.0 else "L" if im.mode in ("1", "L", "LA") else "RGB"
+            arr = np.asarray(im.convert(mode), dtype=np.float64) / top
+            encoded = im.mode != "F"  # integer pixels are sRGB-encoded, floats linear
     except ImageError:
         raise
     except (OSError, ValueError) as e:
         raise ImageError(f"cannot read raster {path}: {e}") from None
-    arr = arr / top
-    if srgb and top == 255.0:
+    if srgb and encoded:
         arr = srgb_decode(arr)
     return arr[..., None] if arr.ndim == 2 else arr
 
@@ -92,9 +91,9 @@ def sample(raster, window=None, border: str = "clamp", border_value=0.0) -> Imag
     if x1 == x0 or y1 == y0:
         raise ImageError(f"sample: empty window {window}")
     mode = BORDER_MODES[border]
-    fill = np.broadcast_to(np.asarray(border_value, dtype=np.float64), (nc,)).copy() \
-        if np.ndim(border_value) == 0 or len(border_value) == nc else None
-    if fill is None:
+    fill = np.asarray(border_value, dtype=np.float64).ravel()
+    fill = np.repeat(fill, nc) if fill.size == 1 else fill
+    if fill.size != nc:
         raise ImageError(f"border_value needs {nc} channels, got {border_value!r}")
     sx, sy = w / (x1 - x0), h / (y1 - y0)
 

@@ -1,7 +1,7 @@
 """Evaluate a functional image over a pixel grid with supersampling, into a fray.Image.
 
 Two evaluators, same samples (stratified jitter from the counter-based RNG):
-- "numpy" (default) calls the function on NumPy arrays of sample positions, a tile of
+- "numpy" calls the function on NumPy arrays of sample positions, a tile of
   rows at a time; any Python works, rasters included (bilinear numba kernel).
 - "tape" traces the function once to fray's expression DAG and runs the tape point
   interpreter in a parallel numba kernel; no rasters (the tape has no lookup op).
