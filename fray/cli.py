@@ -97,6 +97,7 @@ def _parser():
     i = sub.add_parser("info", help="describe an EXR file: size, channels, metadata",
                        parents=[debug])
     i.add_argument("file")
+    _image_parser(sub, debug)
     return p
 
 
@@ -285,6 +286,50 @@ def _one_line(message: str) -> str:
     return " / ".join(part.strip() for part in str(message).splitlines() if part.strip())
 
 
+def _image_parser(sub, debug):
+    m = sub.add_parser("image", help="render a functional image module (image(**params)) "
+                       "to EXR and a PNG preview", parents=[debug])
+    m.add_argument("module", help="path to a .py module defining image(**params) -> a "
+                   "function (x, y) -> colour, or the name of one in scenes/")
+    m.add_argument("-o", "--output", type=_output,
+                   help="output .exr (default: renders/<module>.exr)")
+    m.add_argument("-W", "--width", type=_positive(int), default=640)
+    m.add_argument("-H", "--height", type=_positive(int), default=320)
+    m.add_argument("--spp", type=_positive(int), default=4, help="samples per pixel")
+    m.add_argument("--seed", type=_seed, default=0)
+    m.add_argument("--backend", choices=("auto", "tape", "numpy"), default="auto")
+    m.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                   help="pass a parameter to the module's image() (repeatable)")
+
+
+def _image(args):
+    """`fray image`: load the module's image(), render it, save EXR (float) + PNG."""
+    from .image import ImageError, render_image
+    from .io.atomic import check_writable
+    from .scene.loader import SceneError, load_scene, parse_sets
+
+    try:
+        fn, path = load_scene(args.module, parse_sets(args.sets), entry="image")
+        if not callable(fn):
+            raise SceneError(f"{path}: image() returned {type(fn).__name__}, expected a "
+                             "function (x, y) -> colour")
+        out = Path(args.output) if args.output else Path("renders") / f"{path.stem}.exr"
+        if out.suffix.lower() != ".exr":
+            raise SceneError(f"output must be an .exr file, got {out}")
+        if not args.output:
+            out.parent.mkdir(parents=True, exist_ok=True)
+        check_writable(out)
+        img = render_image(fn, args.width, args.height, spp=args.spp, seed=args.seed,
+                           backend=args.backend, metadata={"scene": str(path)})
+        written = img.save(out)
+    except (SceneError, ImageError, OSError, ValueError) as e:
+        raise CliError(str(e)) from e
+    print(f"{' and '.join(str(w) for w in written)}: {args.width}x{args.height}, {args.spp} "
+          f"spp, {img.metadata['image_backend']}, {img.metadata['render_time']:.2f} s",
+          file=sys.stderr)
+    return 0
+
+
 def _debugging(argv) -> bool:
     return os.environ.get("FRAY_DEBUG", "") not in ("", "0") or "--debug" in argv
 
@@ -293,7 +338,8 @@ def _run(argv) -> int:
     args = _parser().parse_args(argv)
     if args.command is None:
         args = _parser().parse_args(["render", *argv])
-    return {"render": _render, "scenes": _scenes, "info": _info}[args.command](args)
+    return {"render": _render, "scenes": _scenes, "info": _info,
+            "image": _image}[args.command](args)
 
 
 def main(argv=None) -> int:

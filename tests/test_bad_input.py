@@ -515,11 +515,12 @@ def test_info_on_something_else(capsys, tmp_path, what):
 
 
 def test_scenes_with_odd_modules(capsys, tmp_path, monkeypatch):
-    (tmp_path / "fine.py").write_text('"""A fine scene."""\n')
+    (tmp_path / "fine.py").write_text('"""A fine scene."""\ndef scene():\n    pass\n')
     (tmp_path / "binary.py").write_bytes(b"\xff\xfe\x00garbage")
-    (tmp_path / os.fsdecode(b"odd\xff.py")).write_text('"""Odd."""\n')
+    (tmp_path / os.fsdecode(b"odd\xff.py")).write_text('"""Odd."""\ndef scene():\n    pass\n')
     (tmp_path / "folder.py").mkdir()
-    (tmp_path / "with space.py").write_text("'''Spaced.'''\n")
+    (tmp_path / "with space.py").write_text("'''Spaced.'''\ndef scene():\n    pass\n")
+    (tmp_path / "image_only.py").write_text('"""Not a scene."""\ndef image():\n    pass\n')
     monkeypatch.setenv("FRAY_SCENES", str(tmp_path))
     assert main(["scenes"]) == 0
     lines = capsys.readouterr().out.splitlines()

@@ -56,8 +56,10 @@ def _is_utf8(name: str) -> bool:
     return True
 
 
-def list_scenes():
-    """(name, first docstring line) of each bundled scene, sorted by name."""
+def list_scenes(entry: str = "scene"):
+    """(name, first docstring line) of each bundled module defining `entry()` (scene, or
+    image for `fray image` modules), sorted by name; modules that cannot be parsed are
+    listed with a note, so that the user sees them."""
     out = []
     d = scenes_dir()
     if not d.is_dir():
@@ -68,7 +70,10 @@ def list_scenes():
         if not f.is_file() or not f.stem.isprintable() or not _is_utf8(f.stem):
             continue  # a folder, or a name that cannot be shown or typed
         try:
-            doc = ast.get_docstring(ast.parse(f.read_text(encoding="utf-8"))) or ""
+            tree = ast.parse(f.read_text(encoding="utf-8"))
+            if not any(isinstance(n, ast.FunctionDef) and n.name == entry for n in tree.body):
+                continue
+            doc = ast.get_docstring(tree) or ""
         except (SyntaxError, ValueError):  # ValueError: UnicodeDecodeError, NUL bytes
             doc = "(cannot be parsed)"
         except OSError as e:
