@@ -14,16 +14,11 @@ from ..geometry.mesh import Mesh
 from ..scene.lights import DirectionalLight, PointLight, RectLight, SphereLight
 from ..scene.objects import Group, Implicit, Object
 from ..scene.transform import transform_box
+from . import layout as L
 from .embree import MeshAccelerator
 from .implicit import ImplicitSurface
 
-__all__ = ["BuiltScene", "build", "MATERIAL_FIELDS", "LIGHT_POINT", "LIGHT_DIRECTIONAL",
-           "LIGHT_SPHERE", "LIGHT_RECT"]
-
-# columns of the material table, in this order
-MATERIAL_FIELDS = ("r", "g", "b", "diffuse", "specular", "shininess", "reflection", "metallic",
-                   "transmission", "ior", "ambient", "er", "eg", "eb")
-LIGHT_POINT, LIGHT_DIRECTIONAL, LIGHT_SPHERE, LIGHT_RECT = 0, 1, 2, 3
+__all__ = ["BuiltScene", "build"]
 
 
 @dataclass
@@ -32,8 +27,8 @@ class BuiltScene:
     mesh_objects: np.ndarray  # geomID -> object id
     implicits: list  # ImplicitSurface, one per implicit object
     implicit_objects: np.ndarray  # implicit index -> object id
-    materials: np.ndarray  # (n_objects, len(MATERIAL_FIELDS))
-    lights: np.ndarray  # (n_lights, 16): type, p(3), e1(3), e2(3), rgb*intensity(3), radius, n
+    materials: np.ndarray  # (n_objects, MATERIAL_WIDTH): columns in layout.MAT_*
+    lights: np.ndarray  # (n_lights, LIGHT_WIDTH): columns in layout.LIGHT_*
     names: list
     scale: float  # size of the scene, for epsilons
 
@@ -71,28 +66,46 @@ def _tessellate(o: Object):
     return tessellate(o.shape, **kw)
 
 
+def _material_row(mt):
+    row = np.empty(L.MATERIAL_WIDTH)
+    row[L.MAT_COLOR:L.MAT_COLOR + 3] = mt.color
+    row[L.MAT_DIFFUSE] = mt.diffuse
+    row[L.MAT_SPECULAR] = mt.specular
+    row[L.MAT_SHININESS] = mt.shininess
+    row[L.MAT_REFLECTION] = mt.reflection
+    row[L.MAT_METALLIC] = float(mt.metallic)
+    row[L.MAT_TRANSMISSION] = mt.transmission
+    row[L.MAT_IOR] = mt.ior
+    row[L.MAT_AMBIENT] = mt.ambient
+    row[L.MAT_EMISSION:L.MAT_EMISSION + 3] = mt.emission
+    return row
+
+
 def _light_row(li):
-    row = np.zeros(16)
+    """Columns a light's kind does not use stay 0."""
+    row = np.zeros(L.LIGHT_WIDTH)
+    pos = slice(L.LIGHT_POS, L.LIGHT_POS + 3)
+    row[L.LIGHT_SAMPLES] = 1
     if isinstance(li, PointLight):
-        row[0] = LIGHT_POINT
-        row[1:4] = li.position
-        row[15] = 1
+        row[L.LIGHT_KIND] = L.LIGHT_POINT
+        row[pos] = li.position
     elif isinstance(li, DirectionalLight):
-        row[0] = LIGHT_DIRECTIONAL
-        row[1:4] = li.direction
-        row[15] = 1
+        row[L.LIGHT_KIND] = L.LIGHT_DIRECTIONAL
+        row[pos] = li.direction
     elif isinstance(li, SphereLight):
-        row[0] = LIGHT_SPHERE
-        row[1:4] = li.center
-        row[13] = li.radius
-        row[15] = li.samples
+        row[L.LIGHT_KIND] = L.LIGHT_SPHERE
+        row[pos] = li.center
+        row[L.LIGHT_RADIUS] = li.radius
+        row[L.LIGHT_SAMPLES] = li.samples
     elif isinstance(li, RectLight):
-        row[0] = LIGHT_RECT
-        row[1:4] = li.corner
-        row[4:7] = li.edge1
-        row[7:10] = li.edge2
-        row[15] = li.samples
-    row[10:13] = np.asarray(li.color) * li.intensity
+        row[L.LIGHT_KIND] = L.LIGHT_RECT
+        row[pos] = li.corner
+        row[L.LIGHT_EDGE1:L.LIGHT_EDGE1 + 3] = li.edge1
+        row[L.LIGHT_EDGE2:L.LIGHT_EDGE2 + 3] = li.edge2
+        row[L.LIGHT_SAMPLES] = li.samples
+    else:
+        raise TypeError(f"cannot render a {type(li).__name__} light")
+    row[L.LIGHT_RGB:L.LIGHT_RGB + 3] = np.asarray(li.color) * li.intensity
     return row
 
 
@@ -103,9 +116,7 @@ def build(scene, threads=None) -> BuiltScene:
     for oid, (o, m) in enumerate(flat):
         name = o.name or f"object {oid}"
         names.append(name)
-        mt = o.material
-        mats.append([*mt.color, mt.diffuse, mt.specular, mt.shininess, mt.reflection,
-                     float(mt.metallic), mt.transmission, mt.ior, mt.ambient, *mt.emission])
+        mats.append(_material_row(o.material))
         shape = o.shape
         if isinstance(shape, Mesh):
             meshes.append(shape.transformed(m) if not np.allclose(m, np.eye(4)) else shape)
@@ -133,8 +144,8 @@ def build(scene, threads=None) -> BuiltScene:
         scale = float(np.linalg.norm(hi - lo)) or 1.0
     else:
         scale = 1.0
-    lights = np.array([_light_row(li) for li in scene.lights]).reshape(-1, 16)
+    lights = np.array([_light_row(li) for li in scene.lights]).reshape(-1, L.LIGHT_WIDTH)
     return BuiltScene(acc, np.array(mesh_ids, dtype=np.int32), implicits,
                       np.array(imp_ids, dtype=np.int32),
-                      np.array(mats, dtype=np.float64).reshape(-1, len(MATERIAL_FIELDS)),
+                      np.array(mats, dtype=np.float64).reshape(-1, L.MATERIAL_WIDTH),
                       lights, names, scale)

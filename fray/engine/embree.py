@@ -36,6 +36,7 @@ from .embree_kernels import (
     store_hits_kernel,
     surface_kernel,
 )
+from .layout import VERTEX_WIDTH, VTX_NORMAL, VTX_POS, VTX_UV
 
 __all__ = ["MeshAccelerator", "MeshHits"]
 
@@ -135,9 +136,12 @@ class MeshAccelerator:
             normals = np.zeros((0, 3))
             uv = np.zeros((0, 2))
             self._faces = np.zeros((0, 3), dtype=np.int64)
-        # What the surface kernels read of a vertex, interleaved in one 64-byte row:
-        # x y z nx ny nz u v (float64).
-        self._vdata = np.ascontiguousarray(np.concatenate([vertices, normals, uv], axis=1))
+        # What the surface kernels read of a vertex, interleaved in one 64-byte row
+        # (float64, columns layout.VTX_*).
+        self._vdata = np.empty((len(vertices), VERTEX_WIDTH))
+        self._vdata[:, VTX_POS:VTX_POS + 3] = vertices
+        self._vdata[:, VTX_NORMAL:VTX_NORMAL + 3] = normals
+        self._vdata[:, VTX_UV:VTX_UV + 2] = uv
 
         self._scene = None
         if meshes:

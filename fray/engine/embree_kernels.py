@@ -5,40 +5,31 @@ interpolation of normals and uv, and the float32 ray conversion, per chunk of ra
 import numpy as np
 from numba import njit
 
+from .layout import VTX_NORMAL, VTX_POS, VTX_UV
+from .vecmath import add, cross, dot, load3, normalize_or, scale, store3, sub
+
 __all__ = ["refine", "surface_kernel", "distance_kernel", "local32_kernel",
            "store_hits_kernel", "hit_point"]
 
 
 @njit(cache=True, inline="always")
-def refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz, u, v):  # pragma: no cover
-    """Barycentrics (bu, bv) of the ray's float64 hit on triangle (i0, i1, i2).
+def refine(v0, e1, e2, o, d, u, v):  # pragma: no cover
+    """Barycentrics (bu, bv) of the ray o + t d's float64 hit on the triangle with corner
+    v0 and edges e1, e2.
 
     Moller-Trumbore in float64 against the triangle Embree picked, falling back to
     Embree's float32 (u, v) when the ray is parallel to it; clamped onto the triangle
     (float32 hits at edges may land just outside).
     """
-    e1x = vertices[i1, 0] - vertices[i0, 0]
-    e1y = vertices[i1, 1] - vertices[i0, 1]
-    e1z = vertices[i1, 2] - vertices[i0, 2]
-    e2x = vertices[i2, 0] - vertices[i0, 0]
-    e2y = vertices[i2, 1] - vertices[i0, 1]
-    e2z = vertices[i2, 2] - vertices[i0, 2]
-    px = dy * e2z - dz * e2y
-    py = dz * e2x - dx * e2z
-    pz = dx * e2y - dy * e2x
-    det = e1x * px + e1y * py + e1z * pz
+    p = cross(d, e2)
+    det = dot(e1, p)
     bu = u
     bv = v
     if abs(det) > 1e-300:
         inv = 1.0 / det
-        tx = ox - vertices[i0, 0]
-        ty = oy - vertices[i0, 1]
-        tz = oz - vertices[i0, 2]
-        ru = (tx * px + ty * py + tz * pz) * inv
-        qx = ty * e1z - tz * e1y
-        qy = tz * e1x - tx * e1z
-        qz = tx * e1y - ty * e1x
-        rv = (dx * qx + dy * qy + dz * qz) * inv
+        t = sub(o, v0)
+        ru = dot(t, p) * inv
+        rv = dot(d, cross(t, e1)) * inv
         if np.isfinite(ru) and np.isfinite(rv):
             bu, bv = ru, rv
     bu = max(bu, 0.0)
@@ -52,24 +43,29 @@ def refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz, u, v):  # pragma: no co
 
 @njit(cache=True, inline="always")
 def hit_point(i, geom, prim, u, v, origins, directions, vertices, faces, face_offset):
-    """Triangle, refined barycentrics, float64 hit point and t of hit i (geom[i] >= 0).
+    """(t, hit point, bu, bv, e1, e2, i0, i1, i2) of hit i (geom[i] >= 0): float64 distance
+    and point from the refined barycentrics, the triangle's edges and vertex indices.
 
     t is summed as (x dx + z dz) + y dy, the association np.einsum("ij,ij->i") used
     before this was fused, so it is unchanged to the last bit."""
     f = face_offset[geom[i]] + prim[i]
     i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-    ox, oy, oz = origins[i, 0], origins[i, 1], origins[i, 2]
-    dx, dy, dz = directions[i, 0], directions[i, 1], directions[i, 2]
-    bu, bv = refine(i0, i1, i2, vertices, ox, oy, oz, dx, dy, dz,
-                    np.float64(u[i]), np.float64(v[i]))
-    px = vertices[i0, 0] + bu * (vertices[i1, 0] - vertices[i0, 0]) \
-        + bv * (vertices[i2, 0] - vertices[i0, 0])
-    py = vertices[i0, 1] + bu * (vertices[i1, 1] - vertices[i0, 1]) \
-        + bv * (vertices[i2, 1] - vertices[i0, 1])
-    pz = vertices[i0, 2] + bu * (vertices[i1, 2] - vertices[i0, 2]) \
-        + bv * (vertices[i2, 2] - vertices[i0, 2])
-    t = ((px - ox) * dx + (pz - oz) * dz) + (py - oy) * dy
-    return i0, i1, i2, bu, bv, px, py, pz, t
+    v0 = load3(vertices, i0, VTX_POS)
+    e1 = sub(load3(vertices, i1, VTX_POS), v0)
+    e2 = sub(load3(vertices, i2, VTX_POS), v0)
+    o = load3(origins, i, 0)
+    d = load3(directions, i, 0)
+    bu, bv = refine(v0, e1, e2, o, d, np.float64(u[i]), np.float64(v[i]))
+    p = add(add(v0, scale(e1, bu)), scale(e2, bv))
+    w = sub(p, o)
+    t = (w[0] * d[0] + w[2] * d[2]) + w[1] * d[1]
+    return t, p, bu, bv, e1, e2, i0, i1, i2
+
+
+@njit(cache=True, inline="always")
+def _interpolate(vertices, col, i0, i1, i2, bw, bu, bv):
+    """Column col of the three vertices, weighted by the barycentrics."""
+    return bw * vertices[i0, col] + bu * vertices[i1, col] + bv * vertices[i2, col]
 
 
 @njit(cache=True, nogil=True)
@@ -77,9 +73,9 @@ def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_
                     a, b, pos, ns, ng, tex, t):  # pragma: no cover - compiled
     """Float64 hit point, normals, uv and distance t = (P - o) . d of rays a..b, one pass.
 
-    ``vertices`` rows are (x, y, z, nx, ny, nz, u, v): one 64-byte line per vertex, as
-    nearly every ray hits a different triangle. nogil: the pool runs it chunk by chunk,
-    right after Embree has answered for the chunk.
+    ``vertices`` rows are laid out as `layout.VTX_*` (x, y, z, nx, ny, nz, u, v): one
+    64-byte line per vertex, as nearly every ray hits a different triangle. nogil: the
+    pool runs it chunk by chunk, right after Embree has answered for the chunk.
     """
     for i in range(a, b):
         g = geom[i]
@@ -92,36 +88,20 @@ def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_
             tex[i, 1] = 0.0
             t[i] = np.inf
             continue
-        i0, i1, i2, bu, bv, px, py, pz, t[i] = hit_point(
+        t[i], p, bu, bv, e1, e2, i0, i1, i2 = hit_point(
             i, geom, prim, u, v, origins, directions, vertices, faces, face_offset)
         bw = 1.0 - bu - bv
-        e1x = vertices[i1, 0] - vertices[i0, 0]
-        e1y = vertices[i1, 1] - vertices[i0, 1]
-        e1z = vertices[i1, 2] - vertices[i0, 2]
-        e2x = vertices[i2, 0] - vertices[i0, 0]
-        e2y = vertices[i2, 1] - vertices[i0, 1]
-        e2z = vertices[i2, 2] - vertices[i0, 2]
-        pos[i, 0] = px
-        pos[i, 1] = py
-        pos[i, 2] = pz
-        gx = e1y * e2z - e1z * e2y
-        gy = e1z * e2x - e1x * e2z
-        gz = e1x * e2y - e1y * e2x
-        gl = np.sqrt(gx * gx + gy * gy + gz * gz)
-        if gl > 0.0:
-            gx, gy, gz = gx / gl, gy / gl, gz / gl
-        sx = bw * vertices[i0, 3] + bu * vertices[i1, 3] + bv * vertices[i2, 3]
-        sy = bw * vertices[i0, 4] + bu * vertices[i1, 4] + bv * vertices[i2, 4]
-        sz = bw * vertices[i0, 5] + bu * vertices[i1, 5] + bv * vertices[i2, 5]
-        sl = np.sqrt(sx * sx + sy * sy + sz * sz)
-        if sl > 1e-12:
-            sx, sy, sz = sx / sl, sy / sl, sz / sl
-        else:  # opposing vertex normals cancel: fall back to the face
-            sx, sy, sz = gx, gy, gz
-        ng[i, 0], ng[i, 1], ng[i, 2] = gx, gy, gz
-        ns[i, 0], ns[i, 1], ns[i, 2] = sx, sy, sz
-        tex[i, 0] = bw * vertices[i0, 6] + bu * vertices[i1, 6] + bv * vertices[i2, 6]
-        tex[i, 1] = bw * vertices[i0, 7] + bu * vertices[i1, 7] + bv * vertices[i2, 7]
+        store3(pos, i, 0, p)
+        gn = cross(e1, e2)
+        gn = normalize_or(gn, gn, 0.0)
+        sn = (_interpolate(vertices, VTX_NORMAL, i0, i1, i2, bw, bu, bv),
+              _interpolate(vertices, VTX_NORMAL + 1, i0, i1, i2, bw, bu, bv),
+              _interpolate(vertices, VTX_NORMAL + 2, i0, i1, i2, bw, bu, bv))
+        # opposing vertex normals cancel: fall back to the face
+        store3(ng, i, 0, gn)
+        store3(ns, i, 0, normalize_or(sn, gn, 1e-12))
+        tex[i, 0] = _interpolate(vertices, VTX_UV, i0, i1, i2, bw, bu, bv)
+        tex[i, 1] = _interpolate(vertices, VTX_UV + 1, i0, i1, i2, bw, bu, bv)
 
 
 @njit(cache=True, nogil=True)
@@ -134,7 +114,7 @@ def distance_kernel(geom, prim, u, v, origins, directions, vertices, faces, face
             t[i] = np.inf
             continue
         t[i] = hit_point(i, geom, prim, u, v, origins, directions, vertices, faces,
-                         face_offset)[8]
+                         face_offset)[0]
 
 
 @njit(cache=True, nogil=True)

@@ -18,6 +18,7 @@ from .._version import __version__
 from .build import build
 from .image import Image
 from .implicit import TraceStats
+from .layout import LIGHT_SAMPLES
 from .shading_kernels import (
     add_hit_radiance,
     add_sky,
@@ -84,7 +85,7 @@ def _shade_band(built, scene, pixels, width, height, spp, seed, stats):
     zenith = np.asarray(scene.background.zenith, dtype=np.float64)
     materials = built.materials
     lights = built.lights
-    total = int(lights[:, 15].sum()) if len(lights) else 0
+    total = int(lights[:, LIGHT_SAMPLES].sum()) if len(lights) else 0
     no_light = np.zeros((0, 3))
     first = None
     for depth in range(scene.max_depth + 1):

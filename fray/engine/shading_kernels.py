@@ -14,15 +14,53 @@ import math
 import numba
 import numpy as np
 
+from .layout import (
+    DIM_INTEGRATOR,
+    DIM_PIXEL,
+    DIM_STRIDE,
+    LIGHT_DIRECTIONAL,
+    LIGHT_EDGE1,
+    LIGHT_EDGE2,
+    LIGHT_KIND,
+    LIGHT_POINT,
+    LIGHT_POS,
+    LIGHT_RADIUS,
+    LIGHT_RGB,
+    LIGHT_SAMPLES,
+    LIGHT_SPHERE,
+    MAT_AMBIENT,
+    MAT_COLOR,
+    MAT_DIFFUSE,
+    MAT_EMISSION,
+    MAT_IOR,
+    MAT_METALLIC,
+    MAT_REFLECTION,
+    MAT_SHININESS,
+    MAT_SPECULAR,
+    MAT_TRANSMISSION,
+)
 from .rng import uniform
+from .vecmath import (
+    add,
+    cross,
+    div,
+    dot,
+    face_forward,
+    length,
+    load3,
+    neg,
+    normalize,
+    reflect,
+    refract,
+    scale,
+    store3,
+    sub,
+)
 
 __all__ = ["camera_rays", "light_samples", "scatter", "add_sky", "add_hit_radiance",
            "first_hit_aovs"]
 
-# random-number dimensions, per bounce (DIM_STRIDE apart)
-DIM_PIXEL = 0
-DIM_LIGHT = 2
-DIM_STRIDE = 4096
+DIM_LIGHT = DIM_INTEGRATOR  # light sample k of a bounce draws DIM_LIGHT + 2k, + 2k + 1
 
 
 @numba.njit(cache=True, nogil=True)
@@ -31,6 +69,9 @@ def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed
     samples each (none at spp=1). All start at the eye, which the caller broadcasts
     rather than storing n copies."""
     aspect = width / height
+    r = (right[0], right[1], right[2])
+    u = (up[0], up[1], up[2])
+    f = (fwd[0], fwd[1], fwd[2])
     for i in range(a, b):
         if spp == 1:  # integer divisions are most of this kernel's time: skip what we can
             p = pixels[i]
@@ -48,20 +89,8 @@ def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed
             jy = uniform(seed, p, s, DIM_PIXEL + 1)
         sx = (2.0 * (px + jx) / width - 1.0) * tan_half * aspect
         sy = (1.0 - 2.0 * (py + jy) / height) * tan_half
-        dx = fwd[0] + sx * right[0] + sy * up[0]
-        dy = fwd[1] + sx * right[1] + sy * up[1]
-        dz = fwd[2] + sx * right[2] + sy * up[2]
-        inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-        dirs[i, 0] = dx * inv
-        dirs[i, 1] = dy * inv
-        dirs[i, 2] = dz * inv
-
-
-@numba.njit(cache=True, inline="always")
-def _facing(nx, ny, nz, dx, dy, dz):
-    if nx * dx + ny * dy + nz * dz > 0.0:
-        return -nx, -ny, -nz
-    return nx, ny, nz
+        d = add(add(f, scale(r, sx)), scale(u, sy))
+        store3(dirs, i, 0, scale(d, 1.0 / length(d)))
 
 
 @numba.njit(cache=True, inline="always")
@@ -70,6 +99,38 @@ def _light_uniforms(seed, pixel, sample, bounce, k):
     directional lights use none, and hashing costs as much as the rest of their work)."""
     dim = bounce * DIM_STRIDE + DIM_LIGHT + 2 * k
     return uniform(seed, pixel, sample, dim), uniform(seed, pixel, sample, dim + 1)
+
+
+@numba.njit(cache=True, inline="always")
+def _sphere_point(lights, li, p, s, ns, u1, u2):
+    """Light sample s of ns on the disc of sphere light li that faces point p, stratified
+    in rings by the sample index."""
+    centre = load3(lights, li, LIGHT_POS)
+    c = normalize(sub(centre, p))
+    # an orthonormal pair perpendicular to the centre direction
+    if abs(c[0]) > 0.9:
+        axis = (0.0, 1.0, 0.0)
+    else:
+        axis = (1.0, 0.0, 0.0)
+    t = normalize(cross(c, axis))
+    b = cross(c, t)
+    rr = lights[li, LIGHT_RADIUS] * math.sqrt((s + u1) / ns)
+    ph = 2.0 * math.pi * u2
+    return add(centre, scale(add(scale(t, math.cos(ph)), scale(b, math.sin(ph))), rr))
+
+
+@numba.njit(cache=True, inline="always")
+def _rect_point(lights, li, s, ns, u1, u2):
+    """Light sample s of ns on rect light li, stratified along a sqrt(ns) grid."""
+    g = int(math.sqrt(ns))
+    if g * g < ns:
+        g += 1
+    a = ((s % g) + u1) / g
+    b = ((s // g) + u2) / g
+    if b > 1.0:
+        b = u2
+    return add(add(load3(lights, li, LIGHT_POS), scale(load3(lights, li, LIGHT_EDGE1), a)),
+               scale(load3(lights, li, LIGHT_EDGE2), b))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -85,121 +146,62 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
     are measured from the hit point itself; only the shadow ray starts `offset` off it.
     The random numbers depend on the image pixel (`pixels[sample_id // spp]`), the
     sample and the light sample alone, never on the band or batch layout.
-    materials columns: r g b diffuse specular shininess reflection metallic ...
     """
     for i in range(a, b):
         r = idx[i]
         m = obj[r]
-        vx = dirs[r, 0]
-        vy = dirs[r, 1]
-        vz = dirs[r, 2]
+        v = load3(dirs, r, 0)
         pixel = pixels[sample_id[r] // spp]
         sample = sample_id[r] % spp
-        nx, ny, nz = _facing(normal[r, 0], normal[r, 1], normal[r, 2], vx, vy, vz)
-        kd = materials[m, 3]
-        ks = materials[m, 4]
-        shin = materials[m, 5]
-        px = pos[r, 0]
-        py = pos[r, 1]
-        pz = pos[r, 2]
-        ox = px + nx * offset[r]
-        oy = py + ny * offset[r]
-        oz = pz + nz * offset[r]
+        n = face_forward(load3(normal, r, 0), v)
+        kd = materials[m, MAT_DIFFUSE]
+        ks = materials[m, MAT_SPECULAR]
+        shin = materials[m, MAT_SHININESS]
+        p = load3(pos, r, 0)
+        o = add(p, scale(n, offset[r]))
         k = i * total
         for li in range(lights.shape[0]):
-            kind = int(lights[li, 0])
-            ns = int(lights[li, 15])
+            kind = int(lights[li, LIGHT_KIND])
+            ns = int(lights[li, LIGHT_SAMPLES])
             for s in range(ns):
-                if kind == 1:  # directional: travels along (lx, ly, lz)
-                    wx = -lights[li, 1]
-                    wy = -lights[li, 2]
-                    wz = -lights[li, 3]
+                if kind == LIGHT_DIRECTIONAL:  # travels along its direction
+                    w = neg(load3(lights, li, LIGHT_POS))
                     dist = np.inf
                     falloff = 1.0
                 else:
-                    if kind == 0:
-                        lx = lights[li, 1]
-                        ly = lights[li, 2]
-                        lz = lights[li, 3]
-                    elif kind == 2:  # sphere: a point on the disc facing the shading point
+                    if kind == LIGHT_POINT:
+                        lp = load3(lights, li, LIGHT_POS)
+                    elif kind == LIGHT_SPHERE:
                         u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k - i * total)
-                        cx = lights[li, 1] - px
-                        cy = lights[li, 2] - py
-                        cz = lights[li, 3] - pz
-                        cl = math.sqrt(cx * cx + cy * cy + cz * cz)
-                        cx /= cl
-                        cy /= cl
-                        cz /= cl
-                        # an orthonormal pair perpendicular to the centre direction
-                        if abs(cx) > 0.9:
-                            ax, ay, az = 0.0, 1.0, 0.0
-                        else:
-                            ax, ay, az = 1.0, 0.0, 0.0
-                        tx = cy * az - cz * ay
-                        ty = cz * ax - cx * az
-                        tz = cx * ay - cy * ax
-                        tl = math.sqrt(tx * tx + ty * ty + tz * tz)
-                        tx /= tl
-                        ty /= tl
-                        tz /= tl
-                        bx = cy * tz - cz * ty
-                        by = cz * tx - cx * tz
-                        bz = cx * ty - cy * tx
-                        # stratified over the disc: ring and sector from the sample index
-                        su = (s + u1) / ns
-                        rr = lights[li, 13] * math.sqrt(su)
-                        ph = 2.0 * math.pi * u2
-                        lx = lights[li, 1] + rr * (math.cos(ph) * tx + math.sin(ph) * bx)
-                        ly = lights[li, 2] + rr * (math.cos(ph) * ty + math.sin(ph) * by)
-                        lz = lights[li, 3] + rr * (math.cos(ph) * tz + math.sin(ph) * bz)
-                    else:  # rectangle, stratified along a sqrt(ns) grid
+                        lp = _sphere_point(lights, li, p, s, ns, u1, u2)
+                    else:
                         u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k - i * total)
-                        g = int(math.sqrt(ns))
-                        if g * g < ns:
-                            g += 1
-                        a = ((s % g) + u1) / g
-                        b = ((s // g) + u2) / g
-                        if b > 1.0:
-                            b = u2
-                        lx = lights[li, 1] + a * lights[li, 4] + b * lights[li, 7]
-                        ly = lights[li, 2] + a * lights[li, 5] + b * lights[li, 8]
-                        lz = lights[li, 3] + a * lights[li, 6] + b * lights[li, 9]
-                    wx = lx - px
-                    wy = ly - py
-                    wz = lz - pz
-                    d2 = wx * wx + wy * wy + wz * wz
+                        lp = _rect_point(lights, li, s, ns, u1, u2)
+                    w = sub(lp, p)
+                    d2 = dot(w, w)
                     dist = math.sqrt(d2)
-                    wx /= dist
-                    wy /= dist
-                    wz /= dist
+                    w = div(w, dist)
                     falloff = 1.0 / d2
-                cos_l = nx * wx + ny * wy + nz * wz
-                s_orig[k, 0] = ox
-                s_orig[k, 1] = oy
-                s_orig[k, 2] = oz
-                s_dir[k, 0] = wx
-                s_dir[k, 1] = wy
-                s_dir[k, 2] = wz
+                cos_l = dot(n, w)
+                store3(s_orig, k, 0, o)
+                store3(s_dir, k, 0, w)
                 if cos_l <= 0.0:
                     s_tmax[k] = 0.0
-                    s_rgb[k, 0] = 0.0
-                    s_rgb[k, 1] = 0.0
-                    s_rgb[k, 2] = 0.0
+                    store3(s_rgb, k, 0, (0.0, 0.0, 0.0))
                 else:
                     # from the offset origin, stop just short of the light
                     s_tmax[k] = max(dist - offset[r], 0.0) if dist < np.inf else dist
-                    hx = wx - vx
-                    hy = wy - vy
-                    hz = wz - vz
-                    hl = math.sqrt(hx * hx + hy * hy + hz * hz)
+                    h = sub(w, v)
+                    hl = length(h)
                     spec = 0.0
                     if ks > 0.0 and hl > 0.0:
-                        nh = (nx * hx + ny * hy + nz * hz) / hl
+                        nh = dot(n, h) / hl
                         if nh > 0.0:
                             spec = ks * nh**shin
                     e = falloff * cos_l / ns
                     for c in range(3):
-                        s_rgb[k, c] = lights[li, 10 + c] * e * (kd * materials[m, c] + spec)
+                        s_rgb[k, c] = lights[li, LIGHT_RGB + c] * e \
+                            * (kd * materials[m, MAT_COLOR + c] + spec)
                     if not (s_rgb[k, 0] > 0.0 or s_rgb[k, 1] > 0.0 or s_rgb[k, 2] > 0.0):
                         s_tmax[k] = 0.0  # nothing to carry: not worth a shadow ray
                 k += 1
@@ -226,16 +228,14 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, materials, weight, of
     for i in range(a, b):
         q = idx[i]
         m = obj[q]
-        dx = dirs[q, 0]
-        dy = dirs[q, 1]
-        dz = dirs[q, 2]
-        nx, ny, nz = _facing(normal[q, 0], normal[q, 1], normal[q, 2], dx, dy, dz)
-        entering = (geo_normal[q, 0] * dx + geo_normal[q, 1] * dy + geo_normal[q, 2] * dz) < 0.0
-        refl = materials[m, 6]
-        metallic = materials[m, 7]
-        trans = materials[m, 8]
-        ior = materials[m, 9]
-        cos_i = -(nx * dx + ny * dy + nz * dz)
+        d = load3(dirs, q, 0)
+        n = face_forward(load3(normal, q, 0), d)
+        entering = dot(load3(geo_normal, q, 0), d) < 0.0
+        refl = materials[m, MAT_REFLECTION]
+        metallic = materials[m, MAT_METALLIC]
+        trans = materials[m, MAT_TRANSMISSION]
+        ior = materials[m, MAT_IOR]
+        cos_i = -dot(n, d)
         if cos_i < 0.0:
             cos_i = 0.0
         wr = 0.0
@@ -247,35 +247,14 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, materials, weight, of
             wr = trans * f
             wt = trans * (1.0 - f)
         for c in range(3):
-            tint = materials[m, c] if metallic > 0.0 else 1.0
+            tint = materials[m, MAT_COLOR + c] if metallic > 0.0 else 1.0
             r_w[i, c] = weight[q, c] * (refl * tint + wr)
-            t_w[i, c] = weight[q, c] * wt * materials[m, c]
-        rx = dx + 2.0 * cos_i * nx
-        ry = dy + 2.0 * cos_i * ny
-        rz = dz + 2.0 * cos_i * nz
-        rl = math.sqrt(rx * rx + ry * ry + rz * rz)
-        r_dir[i, 0] = rx / rl
-        r_dir[i, 1] = ry / rl
-        r_dir[i, 2] = rz / rl
-        r_orig[i, 0] = pos[q, 0] + nx * offset[q]
-        r_orig[i, 1] = pos[q, 1] + ny * offset[q]
-        r_orig[i, 2] = pos[q, 2] + nz * offset[q]
-        if wt > 0.0:
-            k = eta * cos_i - cos_t
-            tx = eta * dx + k * nx
-            ty = eta * dy + k * ny
-            tz = eta * dz + k * nz
-            tl = math.sqrt(tx * tx + ty * ty + tz * tz)
-            t_dir[i, 0] = tx / tl
-            t_dir[i, 1] = ty / tl
-            t_dir[i, 2] = tz / tl
-        else:
-            t_dir[i, 0] = dx
-            t_dir[i, 1] = dy
-            t_dir[i, 2] = dz
-        t_orig[i, 0] = pos[q, 0] - nx * offset[q]
-        t_orig[i, 1] = pos[q, 1] - ny * offset[q]
-        t_orig[i, 2] = pos[q, 2] - nz * offset[q]
+            t_w[i, c] = weight[q, c] * wt * materials[m, MAT_COLOR + c]
+        p = load3(pos, q, 0)
+        store3(r_dir, i, 0, normalize(reflect(d, n, cos_i)))
+        store3(r_orig, i, 0, add(p, scale(n, offset[q])))
+        store3(t_dir, i, 0, normalize(refract(d, n, eta, cos_i, cos_t)) if wt > 0.0 else d)
+        store3(t_orig, i, 0, sub(p, scale(n, offset[q])))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -314,8 +293,8 @@ def add_hit_radiance(a, b, radiance, sample_id, weight, idx, obj, materials, amb
         s = sample_id[r]
         k = i * total
         for c in range(3):
-            col = materials[m, 11 + c] + ambient[c] * materials[m, c] * materials[m, 3] \
-                * materials[m, 10]
+            col = materials[m, MAT_EMISSION + c] + ambient[c] * materials[m, MAT_COLOR + c] \
+                * materials[m, MAT_DIFFUSE] * materials[m, MAT_AMBIENT]
             if total > 0:
                 lsum = s_rgb[k, c] * vis[k, c]
                 for j in range(1, total):
@@ -343,4 +322,4 @@ def first_hit_aovs(a, b, pixels, spp, obj, t, normal, materials, alpha, depth, n
             object_id[p] = m
             for c in range(3):
                 normal_out[p, c] = normal[s0, c]
-                albedo[p, c] = materials[m, c]
+                albedo[p, c] = materials[m, MAT_COLOR + c]

@@ -13,6 +13,7 @@ import numpy as np
 
 from .build import BuiltScene
 from .implicit import TraceStats
+from .layout import MAT_COLOR, MAT_TRANSMISSION
 
 __all__ = ["Hits", "closest_hit", "shadow_transmittance"]
 
@@ -97,7 +98,7 @@ def shadow_transmittance(scene: BuiltScene, origins, dirs, tmax, stats=None, lay
     tmax = np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,))
     todo = np.nonzero(tmax > 0)[0]
     mats = scene.materials
-    if not scene.implicits and not np.any(mats[:, 8] > 0):
+    if not scene.implicits and not np.any(mats[:, MAT_TRANSMISSION] > 0):
         # Only opaque meshes: visibility is Embree's any-hit query, 0 or 1.
         result = np.zeros((n, 3))
         if len(todo):
@@ -117,8 +118,8 @@ def shadow_transmittance(scene: BuiltScene, origins, dirs, tmax, stats=None, lay
         if not np.any(blocked):
             break
         m = mats[obj[blocked]]
-        trans = m[:, 8]
-        filt = trans[:, None] * m[:, 0:3]
+        trans = m[:, MAT_TRANSMISSION]
+        filt = trans[:, None] * m[:, MAT_COLOR:MAT_COLOR + 3]
         idx = todo[blocked]
         result[idx] *= filt
         go_on = trans > 0

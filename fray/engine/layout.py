@@ -1,0 +1,58 @@
+"""Column layout of every table the numba kernels read by column, in one place.
+
+`build` writes the tables through these names and the kernels read them through the
+same names; numba freezes module-level ints into the compiled code, so a named column
+costs what a literal did. A field of several columns (colours, points) names its first
+column; its others follow it (``MAT_COLOR + c``, c in 0..2).
+"""
+
+__all__ = [
+    "MAT_COLOR", "MAT_DIFFUSE", "MAT_SPECULAR", "MAT_SHININESS", "MAT_REFLECTION",
+    "MAT_METALLIC", "MAT_TRANSMISSION", "MAT_IOR", "MAT_AMBIENT", "MAT_EMISSION",
+    "MATERIAL_WIDTH",
+    "LIGHT_KIND", "LIGHT_POS", "LIGHT_EDGE1", "LIGHT_EDGE2", "LIGHT_RGB", "LIGHT_RADIUS",
+    "LIGHT_SAMPLES", "LIGHT_WIDTH",
+    "LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT",
+    "VTX_POS", "VTX_NORMAL", "VTX_UV", "VERTEX_WIDTH",
+    "DIM_PIXEL", "DIM_INTEGRATOR", "DIM_STRIDE",
+]
+
+# -- material table: one row per object (build.BuiltScene.materials) ---------------------
+MAT_COLOR = 0  # albedo r, g, b (3 columns)
+MAT_DIFFUSE = 3
+MAT_SPECULAR = 4  # Blinn-Phong highlight strength
+MAT_SHININESS = 5
+MAT_REFLECTION = 6  # mirror reflectance
+MAT_METALLIC = 7  # 1.0 or 0.0: reflection tinted by the albedo
+MAT_TRANSMISSION = 8  # Fresnel-weighted refraction; also how much shadow rays pass
+MAT_IOR = 9
+MAT_AMBIENT = 10  # scales the scene's ambient light
+MAT_EMISSION = 11  # emitted r, g, b (3 columns)
+MATERIAL_WIDTH = 14
+
+# -- light table: one row per light (build.BuiltScene.lights) ----------------------------
+LIGHT_KIND = 0  # one of the LIGHT_* kinds below, as a float
+LIGHT_POS = 1  # point: position; directional: direction travelled; sphere: centre;
+#                rect: corner (3 columns)
+LIGHT_EDGE1 = 4  # rect: the two edges from the corner (3 columns each)
+LIGHT_EDGE2 = 7
+LIGHT_RGB = 10  # colour * intensity (3 columns)
+LIGHT_RADIUS = 13  # sphere
+LIGHT_SAMPLES = 14  # shadow rays per shading point: 1 for point and directional lights
+LIGHT_WIDTH = 15
+
+LIGHT_POINT = 0
+LIGHT_DIRECTIONAL = 1
+LIGHT_SPHERE = 2
+LIGHT_RECT = 3
+
+# -- vertex table of the mesh accelerator: one 64-byte row per vertex --------------------
+VTX_POS = 0  # x, y, z (3 columns)
+VTX_NORMAL = 3  # shading normal (3 columns)
+VTX_UV = 6  # u, v (2 columns)
+VERTEX_WIDTH = 8
+
+# -- random-number dimensions (rng.uniform's last coordinate) ----------------------------
+DIM_PIXEL = 0  # the camera's jitter within the pixel: 2 dimensions
+DIM_INTEGRATOR = 2  # an integrator's first dimension of each bounce
+DIM_STRIDE = 4096  # dimensions per bounce: bounce b draws from b * DIM_STRIDE + ...
