@@ -132,33 +132,37 @@ def _render_scene(mesh: Mesh, lights: bool):
 
 def _render_runner(mesh: Mesh, threads: int, lights: bool):
     """A function running `fray.render`'s per-band work on the whole 640x480 frame at
-    1 spp (camera rays + intersection + shading, + one shadow ray per lit hit with
+    1 spp (camera rays + intersection + Whitted shading, + one shadow ray per lit hit with
     `lights`), the scene already built (BVH excluded)."""
-    from fray.engine import renderer
+    from fray.engine.band import Band
+    from fray.engine.build import build
+    from fray.engine.implicit import TraceStats
+    from fray.engine.integrators import get_integrator
+    from fray.engine.renderer import render_band
 
     scene = _render_scene(mesh, lights)
-    built = renderer.build(scene, threads=threads)
-    pixels = np.arange(WIDTH * HEIGHT, dtype=np.int64)
-    stats = renderer.TraceStats()
-    return lambda: renderer._shade_band(built, scene, pixels, WIDTH, HEIGHT, 1, 0, stats)
+    band = Band(build(scene, threads=threads), scene,
+                np.arange(WIDTH * HEIGHT, dtype=np.int64), 1, 0, TraceStats())
+    whitted = get_integrator("whitted")
+    return lambda: render_band(band, whitted, WIDTH, HEIGHT)
 
 
 def _shadow_rays(mesh: Mesh):
     """The shadow rays fray traces for the point-light scene: (origins, dirs, tmax)."""
-    from fray.engine import renderer
+    from fray.engine.integrators import whitted
 
     seen = []
-    real = renderer.shadow_transmittance
+    real = whitted.shadow_transmittance
 
     def spy(built, o, d, tmax, *args, **kw):
         seen.append((o, d, tmax))
         return real(built, o, d, tmax, *args, **kw)
 
-    renderer.shadow_transmittance = spy
+    whitted.shadow_transmittance = spy
     try:
         _render_runner(mesh, 1, True)()
     finally:
-        renderer.shadow_transmittance = real
+        whitted.shadow_transmittance = real
     o, d, tmax = seen[0]
     traced = tmax > 0
     return o[traced], d[traced], tmax[traced]

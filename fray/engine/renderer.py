@@ -1,10 +1,10 @@
-"""`render(scene, ...)`: the Whitted integrator, driven pass by pass over batches of rays.
+"""`render(scene, ...)`: the driver every integrator runs under.
 
-Python only orchestrates: camera rays, closest hits, light samples, shadow rays
-and scattered rays are each one batched call into Embree or a nogil numba kernel,
-shared out in chunks over the accelerator's threads.
-The image is rendered in bands of rows so progress can be shown and an
-interrupted render still has its finished bands.
+The image is rendered in bands of rows, so progress can be shown and an interrupted
+render still has its finished bands. For each band the driver makes the camera rays
+and traces their closest hits, hands both to the integrator (`integrators`) for the
+radiance of each sample, averages samples into pixels and fills the first-hit AOVs.
+Kernels run nogil in chunks on the accelerator's threads (`Band.each`).
 """
 
 from __future__ import annotations
@@ -15,23 +15,15 @@ import numba
 import numpy as np
 
 from .._version import __version__
+from .band import Band
 from .build import build
 from .image import Image
 from .implicit import TraceStats
-from .layout import LIGHT_SAMPLES
-from .shading_kernels import (
-    add_hit_radiance,
-    add_sky,
-    camera_rays,
-    first_hit_aovs,
-    light_samples,
-    scatter,
-)
-from .tracer import closest_hit, shadow_transmittance
+from .integrators import get_integrator
+from .kernels import camera_rays, first_hit_aovs
+from .tracer import closest_hit
 
-__all__ = ["render", "RenderInterrupted"]
-
-MIN_WEIGHT = 1e-3
+__all__ = ["render", "render_band", "RenderInterrupted"]
 
 
 class RenderInterrupted(Exception):
@@ -50,93 +42,31 @@ def _check_size(width, height, spp):
         raise ValueError(f"image of {width}x{height} pixels is too large (max 64 Mpixels)")
 
 
-def _chunked(acc, kernel, n, *args):
-    """kernel(a, b, *args) over chunks of range(n) on the accelerator's threads: for the
-    kernels that write each item's own outputs."""
-    acc.map(lambda a, b: kernel(a, b, *args), n, 1)
-
-
-def _in_order(acc, kernel, n, *args):
-    """kernel(0, n, *args) in one call: for sums where items may share a target."""
-    kernel(0, n, *args)
-
-
-def _shade_band(built, scene, pixels, width, height, spp, seed, stats):
-    """Radiance of each sample of `pixels` (n*spp, 3) and the first-hit AOVs.
-
-    The kernels read the batch's ray arrays in place through index arrays (no per-hit
-    copies) and run in chunks on the accelerator's threads. Sums are chunked on the
-    first bounce only, which has one ray per sample; later bounces (a reflected and a
-    refracted ray may share a sample) sum in one call, in ray order.
-    """
-    acc = built.accelerator
-    eye, right, up, fwd = scene.camera.basis()
-    tan_half = np.tan(np.radians(scene.camera.fov) / 2)
-    n = len(pixels) * spp
+def render_band(band: Band, integrator, width, height):
+    """(radiance (n, 3), first hits) of the band's n = len(pixels) * spp samples: camera
+    rays, their closest hits, and the integrator's radiance for them."""
+    camera = band.scene.camera
+    eye, right, up, fwd = camera.basis()
+    tan_half = np.tan(np.radians(camera.fov) / 2)
+    n = band.n_samples
     origins = np.broadcast_to(np.asarray(eye, dtype=np.float64), (n, 3))  # read-only view
     dirs = np.empty((n, 3))
-    _chunked(acc, camera_rays, n, right, up, fwd, tan_half, width, height, pixels, spp, seed,
-             dirs)
-    radiance = np.zeros((n, 3))
-    weight = np.broadcast_to(np.ones(3), (n, 3))  # w * x == x: the first bounce's weight
-    sample_id = np.arange(n)
-    ambient = np.asarray(scene.ambient, dtype=np.float64)
-    horizon = np.asarray(scene.background.horizon, dtype=np.float64)
-    zenith = np.asarray(scene.background.zenith, dtype=np.float64)
-    materials = built.materials
-    lights = built.lights
-    total = int(lights[:, LIGHT_SAMPLES].sum()) if len(lights) else 0
-    no_light = np.zeros((0, 3))
-    first = None
-    for depth in range(scene.max_depth + 1):
-        if len(origins) == 0:
-            break
-        h = closest_hit(built, origins, dirs, np.inf, stats)
-        if depth == 0:
-            first = h
-        sums = _chunked if depth == 0 else _in_order
-        sums(acc, add_sky, len(origins), radiance, sample_id, weight, dirs, h.obj, horizon,
-             zenith)
-        idx = np.flatnonzero(h.obj >= 0)
-        m = len(idx)
-        if m == 0:
-            break
-        srgb = vis = no_light
-        if total:
-            so = np.empty((m * total, 3))
-            sd = np.empty((m * total, 3))
-            st = np.empty(m * total)
-            srgb = np.empty((m * total, 3))
-            _chunked(acc, light_samples, m, idx, h.obj, h.position, h.normal, dirs, materials,
-                     h.offset, sample_id, pixels, spp, lights, total, seed, depth, so, sd,
-                     st, srgb)
-            vis = shadow_transmittance(built, so, sd, st, stats)
-        sums(acc, add_hit_radiance, m, radiance, sample_id, weight, idx, h.obj, materials,
-             ambient, srgb, vis, total)
-        if depth == scene.max_depth:
-            break
-        ro, rd, rw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
-        to, td, tw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
-        _chunked(acc, scatter, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs,
-                 materials, weight, h.offset, ro, rd, rw, to, td, tw)
-        keep_r = rw.max(axis=1) > MIN_WEIGHT
-        keep_t = tw.max(axis=1) > MIN_WEIGHT
-        sid = sample_id[idx]
-        origins = np.concatenate([ro[keep_r], to[keep_t]])
-        dirs = np.concatenate([rd[keep_r], td[keep_t]])
-        weight = np.concatenate([rw[keep_r], tw[keep_t]])
-        sample_id = np.concatenate([sid[keep_r], sid[keep_t]])
-    return radiance, first
+    band.each(camera_rays, n, right, up, fwd, tan_half, width, height, band.pixels,
+              band.spp, band.seed, dirs)
+    first = closest_hit(band.built, origins, dirs, np.inf, band.stats)
+    return integrator(band, origins, dirs, first), first
 
 
 def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=None,
-           bands=None, scene_path=None) -> Image:
+           bands=None, scene_path=None, integrator="whitted") -> Image:
     """Render `scene`; returns an `Image` (beauty, alpha, depth/normal/albedo/object_id).
 
     The same scene, size, spp and seed give a bit-identical image for any thread count.
-    `progress(done_rows, total_rows)` is called after each band.
+    `progress(done_rows, total_rows)` is called after each band. `integrator` names one
+    of `integrators.INTEGRATORS`.
     """
     _check_size(width, height, spp)
+    shade = get_integrator(integrator)
     start = time.perf_counter()
     if threads is not None:
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
@@ -155,11 +85,11 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
         for y0 in range(0, height, rows_per_band):
             y1 = min(height, y0 + rows_per_band)
             pixels = np.arange(y0 * width, y1 * width, dtype=np.int64)
-            rad, first = _shade_band(built, scene, pixels, width, height, spp, seed, stats)
+            band = Band(built, scene, pixels, spp, seed, stats)
+            rad, first = render_band(band, shade, width, height)
             beauty[pixels] = rad if spp == 1 else rad.reshape(-1, spp, 3).mean(axis=1)
-            _chunked(built.accelerator, first_hit_aovs, len(pixels), pixels, spp, first.obj,
-                     first.t, first.normal, built.materials, alpha, depth, normal, albedo,
-                     object_id)
+            band.each(first_hit_aovs, len(pixels), pixels, spp, first.obj, first.t,
+                      first.normal, built.materials, alpha, depth, normal, albedo, object_id)
             done_rows = y1
             if progress is not None:
                 progress(done_rows, height)
@@ -167,8 +97,8 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
         interrupted = True
     elapsed = time.perf_counter() - start
     meta = {
-        "renderer": f"fray {__version__}", "spp": spp, "seed": seed,
-        "render_time": round(elapsed, 4), "scene": scene_path or "",
+        "renderer": f"fray {__version__}", "integrator": integrator, "spp": spp,
+        "seed": seed, "render_time": round(elapsed, 4), "scene": scene_path or "",
         "rows_done": done_rows, "step_limit_rays": stats.step_limit,
         "nan_rays": stats.nan_rays,
     }

@@ -351,3 +351,51 @@ def test_cli_threads_flag_renders(tmp_path):
     assert main(["render", "showcase", "-W", "16", "-H", "12", "--threads", "1", "--quiet",
                  "-o", str(out)]) == 0
     assert out.exists()
+
+
+# -- integrators -----------------------------------------------------------------------------
+
+
+def _small_scene():
+    cam = fray.look_at((0, 0, 5), (0, 0, 0), fov=30)
+    return fray.Scene(cam, [fray.obj(sphere((0, 0, 0), 1.0), fray.matte((0.2, 0.4, 0.6)))],
+                      background=BLACK)
+
+
+def test_unknown_integrator_is_one_clear_error():
+    with pytest.raises(ValueError, match=r"unknown integrator 'path'; choose from whitted"):
+        fray.render(_small_scene(), 8, 6, integrator="path")
+
+
+def test_integrator_is_recorded_and_whitted_is_the_default():
+    scene = _small_scene()
+    default = fray.render(scene, 16, 12)
+    named = fray.render(scene, 16, 12, integrator="whitted")
+    assert default.metadata["integrator"] == named.metadata["integrator"] == "whitted"
+    assert default.beauty.tobytes() == named.beauty.tobytes()
+
+
+def test_driver_runs_any_registered_integrator(monkeypatch):
+    """A new integrator is a function in the registry; the driver gives it the camera rays
+    and their first hits, and fills the AOVs itself."""
+    from fray.engine import integrators
+
+    seen = []
+
+    def constant(band, origins, dirs, first):
+        seen.append((band.n_samples, len(dirs), len(first.obj)))
+        return np.where(first.obj[:, None] >= 0, 0.25, 0.75) * np.ones((len(dirs), 3))
+
+    monkeypatch.setitem(integrators.INTEGRATORS, "constant", constant)
+    scene = _small_scene()
+    img = fray.render(scene, 33, 25, spp=2, integrator="constant", bands=5)
+    ref = fray.render(scene, 33, 25, spp=2)
+    assert img.metadata["integrator"] == "constant"
+    assert all(n == nd == nh == 5 * 33 * 2 for n, nd, nh in seen)
+    hit = img["object_id"] >= 0
+    np.testing.assert_array_equal(img.beauty[hit & (img.alpha == 1)], 0.25)
+    np.testing.assert_array_equal(img.beauty[img.alpha == 0], 0.75)
+    for k in ("depth", "normal", "albedo", "object_id"):
+        assert img[k].tobytes() == ref[k].tobytes()
+    assert img.alpha.tobytes() == ref.alpha.tobytes()
+

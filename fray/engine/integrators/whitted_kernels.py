@@ -1,12 +1,9 @@
-"""numba kernels of the Whitted integrator: camera rays, light sampling, new rays, sums.
+"""numba kernels of the Whitted integrator: light sampling, mirror and refracted rays,
+and the sum of a hit's colour.
 
-Each kernel is a pure function of its arrays over the rays a..b it is given, compiled
-nogil: the renderer runs it chunk by chunk on the accelerator's threads, the ones that
-run Embree, rather than on numba's OpenMP threads, so that two thread pools do not take
-turns on the same cores (and OpenMP workers, which spin-wait after each parallel loop
-unless OMP_WAIT_POLICY is passive, cannot slow the Embree calls that follow). Random
-numbers come from `rng.uniform(seed, pixel, sample, dim)`, so the image does not depend
-on the thread count or on how the rays are chunked.
+Like the engine's kernels (`engine.kernels`), each is a pure nogil function of its
+arrays over the items a..b, run chunk by chunk on the accelerator's threads, and draws
+random numbers only from `rng.uniform`, keyed by image pixel, sample and dimension.
 """
 
 import math
@@ -14,9 +11,8 @@ import math
 import numba
 import numpy as np
 
-from .layout import (
+from ..layout import (
     DIM_INTEGRATOR,
-    DIM_PIXEL,
     DIM_STRIDE,
     LIGHT_DIRECTIONAL,
     LIGHT_EDGE1,
@@ -39,8 +35,8 @@ from .layout import (
     MAT_SPECULAR,
     MAT_TRANSMISSION,
 )
-from .rng import uniform
-from .vecmath import (
+from ..rng import uniform
+from ..vecmath import (
     add,
     cross,
     div,
@@ -57,40 +53,9 @@ from .vecmath import (
     sub,
 )
 
-__all__ = ["camera_rays", "light_samples", "scatter", "add_sky", "add_hit_radiance",
-           "first_hit_aovs"]
+__all__ = ["light_samples", "scatter", "add_hit_radiance"]
 
 DIM_LIGHT = DIM_INTEGRATOR  # light sample k of a bounce draws DIM_LIGHT + 2k, + 2k + 1
-
-
-@numba.njit(cache=True, nogil=True)
-def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs):
-    """Unit directions of samples a..b: through pixels (row-major index), `spp` jittered
-    samples each (none at spp=1). All start at the eye, which the caller broadcasts
-    rather than storing n copies."""
-    aspect = width / height
-    r = (right[0], right[1], right[2])
-    u = (up[0], up[1], up[2])
-    f = (fwd[0], fwd[1], fwd[2])
-    for i in range(a, b):
-        if spp == 1:  # integer divisions are most of this kernel's time: skip what we can
-            p = pixels[i]
-            s = 0
-        else:
-            p = pixels[i // spp]
-            s = i % spp
-        py = p // width
-        px = p - py * width
-        if spp == 1:
-            jx = 0.5
-            jy = 0.5
-        else:
-            jx = uniform(seed, p, s, DIM_PIXEL)
-            jy = uniform(seed, p, s, DIM_PIXEL + 1)
-        sx = (2.0 * (px + jx) / width - 1.0) * tan_half * aspect
-        sy = (1.0 - 2.0 * (py + jy) / height) * tan_half
-        d = add(add(f, scale(r, sx)), scale(u, sy))
-        store3(dirs, i, 0, scale(d, 1.0 / length(d)))
 
 
 @numba.njit(cache=True, inline="always")
@@ -258,34 +223,13 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, materials, weight, of
 
 
 @numba.njit(cache=True, nogil=True)
-def add_sky(a, b, radiance, sample_id, weight, dirs, obj, horizon, zenith):
-    """radiance[sample_id] += weight * sky(dir) for the rays in a..b that missed (obj < 0).
-
-    The sky blends horizon to zenith by the direction's clipped y. Rays are taken in
-    order, so where several rays add to one sample (later bounces), one call over all
-    of them sums like np.add.at; chunks may run in parallel only where each sample has
-    one ray (the first bounce).
-    """
-    for i in range(a, b):
-        if obj[i] < 0:
-            t = dirs[i, 1]
-            if t < 0.0:  # np.clip(y, 0, 1), NaN stays NaN
-                t = 0.0
-            elif t > 1.0:
-                t = 1.0
-            s = sample_id[i]
-            for c in range(3):
-                radiance[s, c] += weight[i, c] * ((1 - t) * horizon[c] + t * zenith[c])
-
-
-@numba.njit(cache=True, nogil=True)
 def add_hit_radiance(a, b, radiance, sample_id, weight, idx, obj, materials, ambient, s_rgb,
                      vis, total):
     """radiance[sample_id] += weight * colour of each hit ray idx[i], i in a..b.
 
     colour = emission + ambient * rgb * diffuse * ambient-coefficient, plus the sum over
     its `total` light samples (rows i * total ...) of s_rgb * vis. In ray order, like
-    `add_sky`.
+    `engine.kernels.add_sky`.
     """
     for i in range(a, b):
         r = idx[i]
@@ -301,25 +245,3 @@ def add_hit_radiance(a, b, radiance, sample_id, weight, idx, obj, materials, amb
                     lsum += s_rgb[k + j, c] * vis[k + j, c]
                 col = col + lsum
             radiance[s, c] += weight[r, c] * col
-
-
-@numba.njit(cache=True, nogil=True)
-def first_hit_aovs(a, b, pixels, spp, obj, t, normal, materials, alpha, depth, normal_out,
-                   albedo, object_id):
-    """Per pixel j in a..b of the band: alpha (fraction of its samples that hit) and, from
-    its first sample where that hit, depth, shading normal, object id and albedo."""
-    for j in range(a, b):
-        p = pixels[j]
-        s0 = j * spp
-        hits = 0
-        for s in range(spp):
-            if obj[s0 + s] >= 0:
-                hits += 1
-        alpha[p] = hits / spp
-        m = obj[s0]
-        if m >= 0:
-            depth[p] = t[s0]
-            object_id[p] = m
-            for c in range(3):
-                normal_out[p, c] = normal[s0, c]
-                albedo[p, c] = materials[m, MAT_COLOR + c]

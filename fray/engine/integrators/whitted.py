@@ -1,0 +1,82 @@
+"""The Whitted integrator: direct light from every light sample (Lambert + Blinn-Phong,
+shadow rays filtered by transparent occluders), ambient and emission, and mirror and
+Fresnel-refracted rays followed up to the scene's max_depth.
+
+Python only orchestrates: light samples, shadow rays and scattered rays are each one
+batched call into Embree or a nogil numba kernel (`whitted_kernels`), shared out in
+chunks over the accelerator's threads, and the kernels read the batch's ray arrays in
+place through index arrays (no per-hit copies).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..kernels import add_sky
+from ..layout import LIGHT_SAMPLES
+from ..tracer import closest_hit, shadow_transmittance
+from .whitted_kernels import add_hit_radiance, light_samples, scatter
+
+__all__ = ["radiance", "MIN_WEIGHT"]
+
+MIN_WEIGHT = 1e-3  # a scattered ray carrying less than this (every channel) is dropped
+
+
+def radiance(band, origins, dirs, first):
+    """Radiance (n, 3) of the band's n camera rays, whose closest hits are `first`.
+
+    Sums are chunked on the first bounce only, which has one ray per sample; later
+    bounces (a reflected and a refracted ray may share a sample) sum in one call, in
+    ray order.
+    """
+    built, scene = band.built, band.scene
+    pixels, spp, seed, stats = band.pixels, band.spp, band.seed, band.stats
+    n = len(dirs)
+    rad = np.zeros((n, 3))
+    weight = np.broadcast_to(np.ones(3), (n, 3))  # w * x == x: the first bounce's weight
+    sample_id = np.arange(n)
+    ambient = np.asarray(scene.ambient, dtype=np.float64)
+    horizon = np.asarray(scene.background.horizon, dtype=np.float64)
+    zenith = np.asarray(scene.background.zenith, dtype=np.float64)
+    materials = built.materials
+    lights = built.lights
+    total = int(lights[:, LIGHT_SAMPLES].sum()) if len(lights) else 0
+    no_light = np.zeros((0, 3))
+    h = first
+    for depth in range(scene.max_depth + 1):
+        if len(origins) == 0:
+            break
+        if depth > 0:
+            h = closest_hit(built, origins, dirs, np.inf, stats)
+        sums = band.each if depth == 0 else band.in_order
+        sums(add_sky, len(origins), rad, sample_id, weight, dirs, h.obj, horizon, zenith)
+        idx = np.flatnonzero(h.obj >= 0)
+        m = len(idx)
+        if m == 0:
+            break
+        srgb = vis = no_light
+        if total:
+            so = np.empty((m * total, 3))
+            sd = np.empty((m * total, 3))
+            st = np.empty(m * total)
+            srgb = np.empty((m * total, 3))
+            band.each(light_samples, m, idx, h.obj, h.position, h.normal, dirs, materials,
+                      h.offset, sample_id, pixels, spp, lights, total, seed, depth, so, sd,
+                      st, srgb)
+            vis = shadow_transmittance(built, so, sd, st, stats)
+        sums(add_hit_radiance, m, rad, sample_id, weight, idx, h.obj, materials, ambient,
+             srgb, vis, total)
+        if depth == scene.max_depth:
+            break
+        ro, rd, rw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+        to, td, tw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+        band.each(scatter, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs, materials,
+                  weight, h.offset, ro, rd, rw, to, td, tw)
+        keep_r = rw.max(axis=1) > MIN_WEIGHT
+        keep_t = tw.max(axis=1) > MIN_WEIGHT
+        sid = sample_id[idx]
+        origins = np.concatenate([ro[keep_r], to[keep_t]])
+        dirs = np.concatenate([rd[keep_r], td[keep_t]])
+        weight = np.concatenate([rw[keep_r], tw[keep_t]])
+        sample_id = np.concatenate([sid[keep_r], sid[keep_t]])
+    return rad

@@ -1,0 +1,91 @@
+"""numba kernels every integrator shares: camera rays, sky radiance, first-hit AOVs.
+
+Each kernel is a pure function of its arrays over the items a..b it is given, compiled
+nogil: the renderer runs it chunk by chunk on the accelerator's threads, the ones that
+run Embree, rather than on numba's OpenMP threads, so that two thread pools do not take
+turns on the same cores (and OpenMP workers, which spin-wait after each parallel loop
+unless OMP_WAIT_POLICY is passive, cannot slow the Embree calls that follow). Random
+numbers come from `rng.uniform(seed, pixel, sample, dim)`, so the image does not depend
+on the thread count or on how the rays are chunked.
+"""
+
+import numba
+
+from .layout import DIM_PIXEL, MAT_COLOR
+from .rng import uniform
+from .vecmath import add, length, scale, store3
+
+__all__ = ["camera_rays", "add_sky", "first_hit_aovs"]
+
+
+@numba.njit(cache=True, nogil=True)
+def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs):
+    """Unit directions of samples a..b: through pixels (row-major index), `spp` jittered
+    samples each (none at spp=1). All start at the eye, which the caller broadcasts
+    rather than storing n copies."""
+    aspect = width / height
+    r = (right[0], right[1], right[2])
+    u = (up[0], up[1], up[2])
+    f = (fwd[0], fwd[1], fwd[2])
+    for i in range(a, b):
+        if spp == 1:  # integer divisions are most of this kernel's time: skip what we can
+            p = pixels[i]
+            s = 0
+        else:
+            p = pixels[i // spp]
+            s = i % spp
+        py = p // width
+        px = p - py * width
+        if spp == 1:
+            jx = 0.5
+            jy = 0.5
+        else:
+            jx = uniform(seed, p, s, DIM_PIXEL)
+            jy = uniform(seed, p, s, DIM_PIXEL + 1)
+        sx = (2.0 * (px + jx) / width - 1.0) * tan_half * aspect
+        sy = (1.0 - 2.0 * (py + jy) / height) * tan_half
+        d = add(add(f, scale(r, sx)), scale(u, sy))
+        store3(dirs, i, 0, scale(d, 1.0 / length(d)))
+
+
+@numba.njit(cache=True, nogil=True)
+def add_sky(a, b, radiance, sample_id, weight, dirs, obj, horizon, zenith):
+    """radiance[sample_id] += weight * sky(dir) for the rays in a..b that missed (obj < 0).
+
+    The sky blends horizon to zenith by the direction's clipped y. Rays are taken in
+    order, so where several rays add to one sample (later bounces), one call over all
+    of them sums like np.add.at; chunks may run in parallel only where each sample has
+    one ray (the first bounce).
+    """
+    for i in range(a, b):
+        if obj[i] < 0:
+            t = dirs[i, 1]
+            if t < 0.0:  # np.clip(y, 0, 1), NaN stays NaN
+                t = 0.0
+            elif t > 1.0:
+                t = 1.0
+            s = sample_id[i]
+            for c in range(3):
+                radiance[s, c] += weight[i, c] * ((1 - t) * horizon[c] + t * zenith[c])
+
+
+@numba.njit(cache=True, nogil=True)
+def first_hit_aovs(a, b, pixels, spp, obj, t, normal, materials, alpha, depth, normal_out,
+                   albedo, object_id):
+    """Per pixel j in a..b of the band: alpha (fraction of its samples that hit) and, from
+    its first sample where that hit, depth, shading normal, object id and albedo."""
+    for j in range(a, b):
+        p = pixels[j]
+        s0 = j * spp
+        hits = 0
+        for s in range(spp):
+            if obj[s0 + s] >= 0:
+                hits += 1
+        alpha[p] = hits / spp
+        m = obj[s0]
+        if m >= 0:
+            depth[p] = t[s0]
+            object_id[p] = m
+            for c in range(3):
+                normal_out[p, c] = normal[s0, c]
+                albedo[p, c] = materials[m, MAT_COLOR + c]
