@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from .engine.integrators import INTEGRATORS
+
 __all__ = ["main"]
 
 EXIT_BAD_INPUT = 2
@@ -37,6 +39,8 @@ def _parser():
     r.add_argument("--spp", type=_positive(int), default=1, help="samples per pixel")
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--threads", type=_positive(int), default=None)
+    r.add_argument("--integrator", choices=sorted(INTEGRATORS), default="whitted",
+                   help="how radiance is computed (default: whitted)")
     r.add_argument("--half", action="store_true", help="write half-float colour channels")
     r.add_argument("--exposure", type=float, default=0.0, help="PNG preview exposure (stops)")
     r.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
@@ -88,7 +92,8 @@ def _render(args):
 
     try:
         img = fray.render(scene, args.width, args.height, spp=args.spp, seed=args.seed,
-                          threads=args.threads, progress=progress, scene_path=str(path))
+                          threads=args.threads, progress=progress, scene_path=str(path),
+                          integrator=args.integrator)
     except fray.RenderInterrupted as e:
         if bar is not None:
             bar.close()

@@ -399,3 +399,18 @@ def test_driver_runs_any_registered_integrator(monkeypatch):
         assert img[k].tobytes() == ref[k].tobytes()
     assert img.alpha.tobytes() == ref.alpha.tobytes()
 
+
+def test_cli_integrator_option(tmp_path, capsys):
+    from fray.cli import main
+    from fray.io.exr import read_exr
+
+    out = tmp_path / "w.exr"
+    assert main(["render", "showcase", "-W", "16", "-H", "12", "--quiet",
+                 "--integrator", "whitted", "-o", str(out)]) == 0
+    assert read_exr(out)[1]["integrator"] == "whitted"
+    with pytest.raises(SystemExit) as exc:
+        main(["render", "showcase", "--integrator", "nope", "-o", str(tmp_path / "x.exr")])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "--integrator" in err and "'nope'" in err and "whitted" in err
+    assert not (tmp_path / "x.exr").exists()
