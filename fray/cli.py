@@ -68,6 +68,12 @@ def _output(s):
     return s
 
 
+def _integrators():
+    from .engine.integrators import INTEGRATORS
+
+    return sorted(INTEGRATORS)
+
+
 def _parser():
     debug = _Parser(add_help=False)
     debug.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
@@ -87,6 +93,8 @@ def _parser():
     r.add_argument("--spp", type=_positive(int), default=1, help="samples per pixel")
     r.add_argument("--seed", type=_seed, default=0)
     r.add_argument("--threads", type=_positive(int), default=None)
+    r.add_argument("--integrator", choices=_integrators(), default="whitted",
+                   help="how radiance is computed (default: whitted)")
     r.add_argument("--half", action="store_true", help="write half-float colour channels")
     r.add_argument("--exposure", type=_exposure, default=0.0,
                    help="PNG preview exposure (stops)")
@@ -237,7 +245,7 @@ def _render(args):
             with interrupt_on_stop(received):
                 img = fray.render(scene, args.width, args.height, spp=args.spp,
                                   seed=args.seed, threads=args.threads, progress=progress,
-                                  scene_path=str(path))
+                                  scene_path=str(path), integrator=args.integrator)
         except fray.RenderInterrupted as e:
             return _keep_partial(e.image, out, args, received, late)
         except KeyboardInterrupt:  # before the first band: nothing to keep

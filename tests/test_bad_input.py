@@ -463,7 +463,7 @@ def test_ctrl_c_in_the_first_band_writes_nothing(capsys, tmp_path, monkeypatch):
     def interrupted(*_a, **_k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(renderer, "_shade_band", interrupted)
+    monkeypatch.setattr(renderer, "render_band", interrupted)
     scene = write(tmp_path, "good.py", scene_text())
     (tmp_path / "out.exr").write_bytes(PRECIOUS)
     assert main(args(scene, tmp_path / "out.exr")) == 130

@@ -87,7 +87,7 @@ def test_far_off_scene_keeps_precision(offset):
 def random_scene(rng):
     meshes = [sphere(rng.normal(size=3) * 2, rng.uniform(0.3, 1.0), 32, 16) for _ in range(4)]
     meshes.append(box((-1, -1, -1), (0.5, 0.2, 0.8)))
-    meshes.append(plane((0, -3, 0), (0, 1, 0), 20.0))
+    meshes.append(plane((0, 1, 0), -3.0, 20.0))
     return meshes
 
 

@@ -84,7 +84,7 @@ def _facing_plane_radiance(d, intensity=10.0, albedo=0.8):
     """Centre pixel of a matte plane seen (and lit) head-on from distance d."""
     cam = fray.look_at((0, 0, d), (0, 0, 0), fov=20)
     scene = fray.Scene(
-        cam, [fray.obj(plane((0, 0, 0), (0, 0, 1), size=4.0), fray.matte((albedo,) * 3))],
+        cam, [fray.obj(plane((0, 0, 1), 0.0, size=4.0), fray.matte((albedo,) * 3))],
         lights=[fray.point_light((0, 0, d), intensity=intensity)],
         background=BLACK, ambient=NO_AMBIENT)
     img = fray.render(scene, 33, 25)
@@ -124,7 +124,7 @@ def test_box_shadow_darkens_exactly_the_predicted_pixels():
     albedo, ambient, intensity = 0.8, 0.1, 16.0
     scene = fray.Scene(
         cam,
-        [fray.obj(plane((0, 0, 0), (0, 1, 0), size=20.0), fray.matte((albedo,) * 3),
+        [fray.obj(plane((0, 1, 0), 0.0, size=20.0), fray.matte((albedo,) * 3),
                   name="ground"),
          fray.obj(box(lo, hi), fray.matte((0.3, 0.3, 0.3)), name="occluder")],
         lights=[fray.point_light(light, intensity=intensity)],
@@ -162,8 +162,8 @@ def test_45_degree_mirror_shows_emissive_red_wall():
     red = fray.Material(color=(1, 0, 0), diffuse=0.0, ambient=0.0, emission=(1.0, 0.0, 0.0))
     scene = fray.Scene(
         cam,
-        [fray.obj(plane((0, 0, 0), (1, 0, 1), size=1.5), fray.mirror(0.9), name="mirror"),
-         fray.obj(plane((3, 0, 0), (-1, 0, 0), size=10.0), red, name="red wall")],
+        [fray.obj(plane((1, 0, 1), 0.0, size=1.5), fray.mirror(0.9), name="mirror"),
+         fray.obj(plane((-1, 0, 0), -3.0, size=10.0), red, name="red wall")],
         background=BLACK, ambient=(0.2, 0.2, 0.2))
     img = fray.render(scene, 33, 25)
     np.testing.assert_allclose(img.beauty[12, 16], [0.9, 0.0, 0.0], atol=1e-6)
@@ -176,8 +176,8 @@ def test_45_degree_mirror_shows_lit_matte_wall():
     intensity, albedo = 20.0, 0.7
     scene = fray.Scene(
         cam,
-        [fray.obj(plane((0, 0, 0), (1, 0, 1), size=1.5), fray.mirror(0.9), name="mirror"),
-         fray.obj(plane((3, 0, 0), (-1, 0, 0), size=10.0), fray.matte((albedo, 0, 0)))],
+        [fray.obj(plane((1, 0, 1), 0.0, size=1.5), fray.mirror(0.9), name="mirror"),
+         fray.obj(plane((-1, 0, 0), -3.0, size=10.0), fray.matte((albedo, 0, 0)))],
         lights=[fray.point_light(light, intensity=intensity)],
         background=BLACK, ambient=NO_AMBIENT)
     img = fray.render(scene, 33, 25)
@@ -197,7 +197,7 @@ def test_mirror_sphere_reflects_what_is_behind_the_camera(kind):
     scene = fray.Scene(
         cam,
         [fray.obj(shape, fray.mirror(0.9)),
-         fray.obj(plane((0, 0, 6), (0, 0, -1), size=4.0), glow)],  # behind the eye
+         fray.obj(plane((0, 0, -1), -6.0, size=4.0), glow)],  # behind the eye
         background=fray.Sky.constant((0.0, 0.0, 0.3)), ambient=NO_AMBIENT)
     img = fray.render(scene, 33, 25)
     np.testing.assert_allclose(img.beauty[12, 16], [0.0, 1.8, 0.0], atol=1e-4)
@@ -351,3 +351,67 @@ def test_cli_threads_flag_renders(tmp_path):
     assert main(["render", "showcase", "-W", "16", "-H", "12", "--threads", "1", "--quiet",
                  "-o", str(out)]) == 0
     assert out.exists()
+
+
+# -- integrators -----------------------------------------------------------------------------
+
+
+def _small_scene():
+    cam = fray.look_at((0, 0, 5), (0, 0, 0), fov=30)
+    return fray.Scene(cam, [fray.obj(sphere((0, 0, 0), 1.0), fray.matte((0.2, 0.4, 0.6)))],
+                      background=BLACK)
+
+
+def test_unknown_integrator_is_one_clear_error():
+    with pytest.raises(ValueError, match=r"unknown integrator 'path'; choose from whitted"):
+        fray.render(_small_scene(), 8, 6, integrator="path")
+
+
+def test_integrator_is_recorded_and_whitted_is_the_default():
+    scene = _small_scene()
+    default = fray.render(scene, 16, 12)
+    named = fray.render(scene, 16, 12, integrator="whitted")
+    assert default.metadata["integrator"] == named.metadata["integrator"] == "whitted"
+    assert default.beauty.tobytes() == named.beauty.tobytes()
+
+
+def test_driver_runs_any_registered_integrator(monkeypatch):
+    """A new integrator is a function in the registry; the driver gives it the camera rays
+    and their first hits, and fills the AOVs itself."""
+    from fray.engine import integrators
+
+    seen = []
+
+    def constant(band, origins, dirs, first):
+        seen.append((band.n_samples, len(dirs), len(first.obj)))
+        return np.where(first.obj[:, None] >= 0, 0.25, 0.75) * np.ones((len(dirs), 3))
+
+    monkeypatch.setitem(integrators.INTEGRATORS, "constant", constant)
+    scene = _small_scene()
+    img = fray.render(scene, 33, 25, spp=2, integrator="constant", bands=5)
+    ref = fray.render(scene, 33, 25, spp=2)
+    assert img.metadata["integrator"] == "constant"
+    assert all(n == nd == nh == 5 * 33 * 2 for n, nd, nh in seen)
+    hit = img["object_id"] >= 0
+    np.testing.assert_array_equal(img.beauty[hit & (img.alpha == 1)], 0.25)
+    np.testing.assert_array_equal(img.beauty[img.alpha == 0], 0.75)
+    for k in ("depth", "normal", "albedo", "object_id"):
+        assert img[k].tobytes() == ref[k].tobytes()
+    assert img.alpha.tobytes() == ref.alpha.tobytes()
+
+
+def test_cli_integrator_option(tmp_path, capsys):
+    from fray.cli import main
+    from fray.io.exr import read_exr
+
+    out = tmp_path / "w.exr"
+    assert main(["render", "showcase", "-W", "16", "-H", "12", "--quiet",
+                 "--integrator", "whitted", "-o", str(out)]) == 0
+    assert read_exr(out)[1]["integrator"] == "whitted"
+    capsys.readouterr()
+    assert main(["render", "showcase", "--integrator", "nope",
+                 "-o", str(tmp_path / "x.exr")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "--integrator" in err and "'nope'" in err and "whitted" in err
+    assert not (tmp_path / "x.exr").exists()

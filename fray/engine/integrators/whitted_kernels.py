@@ -1,0 +1,247 @@
+"""numba kernels of the Whitted integrator: light sampling, mirror and refracted rays,
+and the sum of a hit's colour.
+
+Like the engine's kernels (`engine.kernels`), each is a pure nogil function of its
+arrays over the items a..b, run chunk by chunk on the accelerator's threads, and draws
+random numbers only from `rng.uniform`, keyed by image pixel, sample and dimension.
+"""
+
+import math
+
+import numba
+import numpy as np
+
+from ..layout import (
+    DIM_INTEGRATOR,
+    DIM_STRIDE,
+    LIGHT_DIRECTIONAL,
+    LIGHT_EDGE1,
+    LIGHT_EDGE2,
+    LIGHT_KIND,
+    LIGHT_POINT,
+    LIGHT_POS,
+    LIGHT_RADIUS,
+    LIGHT_RGB,
+    LIGHT_SAMPLES,
+    LIGHT_SPHERE,
+    MAT_AMBIENT,
+    MAT_COLOR,
+    MAT_DIFFUSE,
+    MAT_EMISSION,
+    MAT_IOR,
+    MAT_METALLIC,
+    MAT_REFLECTION,
+    MAT_SHININESS,
+    MAT_SPECULAR,
+    MAT_TRANSMISSION,
+)
+from ..rng import uniform
+from ..vecmath import (
+    add,
+    cross,
+    div,
+    dot,
+    face_forward,
+    length,
+    load3,
+    neg,
+    normalize,
+    reflect,
+    refract,
+    scale,
+    store3,
+    sub,
+)
+
+__all__ = ["light_samples", "scatter", "add_hit_radiance"]
+
+DIM_LIGHT = DIM_INTEGRATOR  # light sample k of a bounce draws DIM_LIGHT + 2k, + 2k + 1
+
+
+@numba.njit(cache=True, inline="always")
+def _light_uniforms(seed, pixel, sample, bounce, k):
+    """The two random numbers of light sample k; drawn only by area lights (point and
+    directional lights use none, and hashing costs as much as the rest of their work)."""
+    dim = bounce * DIM_STRIDE + DIM_LIGHT + 2 * k
+    return uniform(seed, pixel, sample, dim), uniform(seed, pixel, sample, dim + 1)
+
+
+@numba.njit(cache=True, inline="always")
+def _sphere_point(lights, li, p, s, ns, u1, u2):
+    """Light sample s of ns on the disc of sphere light li that faces point p, stratified
+    in rings by the sample index."""
+    centre = load3(lights, li, LIGHT_POS)
+    c = normalize(sub(centre, p))
+    # an orthonormal pair perpendicular to the centre direction
+    if abs(c[0]) > 0.9:
+        axis = (0.0, 1.0, 0.0)
+    else:
+        axis = (1.0, 0.0, 0.0)
+    t = normalize(cross(c, axis))
+    b = cross(c, t)
+    rr = lights[li, LIGHT_RADIUS] * math.sqrt((s + u1) / ns)
+    ph = 2.0 * math.pi * u2
+    return add(centre, scale(add(scale(t, math.cos(ph)), scale(b, math.sin(ph))), rr))
+
+
+@numba.njit(cache=True, inline="always")
+def _rect_point(lights, li, s, ns, u1, u2):
+    """Light sample s of ns on rect light li, stratified along a sqrt(ns) grid."""
+    g = int(math.sqrt(ns))
+    if g * g < ns:
+        g += 1
+    a = ((s % g) + u1) / g
+    b = ((s // g) + u2) / g
+    if b > 1.0:
+        b = u2
+    return add(add(load3(lights, li, LIGHT_POS), scale(load3(lights, li, LIGHT_EDGE1), a)),
+               scale(load3(lights, li, LIGHT_EDGE2), b))
+
+
+@numba.njit(cache=True, nogil=True)
+def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_id, pixels, spp,
+                  lights, total, seed, bounce, s_orig, s_dir, s_tmax, s_rgb):
+    """For each hit ray idx[i], i in a..b, and each light sample: a shadow ray and its
+    unshadowed contribution, written at i * total + sample.
+
+    Reads the hit's data straight from the batch's ray arrays and its material row from
+    `materials[obj]`, so no per-hit copies are made. Lambert + Blinn-Phong, lights as in
+    `build._light_row`; a contribution with no positive channel (light behind the
+    surface) comes with tmax = 0 so it is never traced. Directions, distances and falloff
+    are measured from the hit point itself; only the shadow ray starts `offset` off it.
+    The random numbers depend on the image pixel (`pixels[sample_id // spp]`), the
+    sample and the light sample alone, never on the band or batch layout.
+    """
+    for i in range(a, b):
+        r = idx[i]
+        m = obj[r]
+        v = load3(dirs, r, 0)
+        pixel = pixels[sample_id[r] // spp]
+        sample = sample_id[r] % spp
+        n = face_forward(load3(normal, r, 0), v)
+        kd = materials[m, MAT_DIFFUSE]
+        ks = materials[m, MAT_SPECULAR]
+        shin = materials[m, MAT_SHININESS]
+        p = load3(pos, r, 0)
+        o = add(p, scale(n, offset[r]))
+        k = i * total
+        for li in range(lights.shape[0]):
+            kind = int(lights[li, LIGHT_KIND])
+            ns = int(lights[li, LIGHT_SAMPLES])
+            for s in range(ns):
+                if kind == LIGHT_DIRECTIONAL:  # travels along its direction
+                    w = neg(load3(lights, li, LIGHT_POS))
+                    dist = np.inf
+                    falloff = 1.0
+                else:
+                    if kind == LIGHT_POINT:
+                        lp = load3(lights, li, LIGHT_POS)
+                    elif kind == LIGHT_SPHERE:
+                        u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k - i * total)
+                        lp = _sphere_point(lights, li, p, s, ns, u1, u2)
+                    else:
+                        u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k - i * total)
+                        lp = _rect_point(lights, li, s, ns, u1, u2)
+                    w = sub(lp, p)
+                    d2 = dot(w, w)
+                    dist = math.sqrt(d2)
+                    w = div(w, dist)
+                    falloff = 1.0 / d2
+                cos_l = dot(n, w)
+                store3(s_orig, k, 0, o)
+                store3(s_dir, k, 0, w)
+                if cos_l <= 0.0:
+                    s_tmax[k] = 0.0
+                    store3(s_rgb, k, 0, (0.0, 0.0, 0.0))
+                else:
+                    # from the offset origin, stop just short of the light
+                    s_tmax[k] = max(dist - offset[r], 0.0) if dist < np.inf else dist
+                    h = sub(w, v)
+                    hl = length(h)
+                    spec = 0.0
+                    if ks > 0.0 and hl > 0.0:
+                        nh = dot(n, h) / hl
+                        if nh > 0.0:
+                            spec = ks * nh**shin
+                    e = falloff * cos_l / ns
+                    for c in range(3):
+                        s_rgb[k, c] = lights[li, LIGHT_RGB + c] * e \
+                            * (kd * materials[m, MAT_COLOR + c] + spec)
+                    if not (s_rgb[k, 0] > 0.0 or s_rgb[k, 1] > 0.0 or s_rgb[k, 2] > 0.0):
+                        s_tmax[k] = 0.0  # nothing to carry: not worth a shadow ray
+                k += 1
+
+
+@numba.njit(cache=True, inline="always")
+def _fresnel(cos_i, eta):
+    """Unpolarised Fresnel reflectance; eta = n_incident / n_transmitted; 1 on TIR."""
+    sin2_t = eta * eta * (1.0 - cos_i * cos_i)
+    if sin2_t >= 1.0:
+        return 1.0, 0.0
+    cos_t = math.sqrt(1.0 - sin2_t)
+    rs = (eta * cos_i - cos_t) / (eta * cos_i + cos_t)
+    rp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t)
+    return 0.5 * (rs * rs + rp * rp), cos_t
+
+
+@numba.njit(cache=True, nogil=True)
+def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, materials, weight, offset,
+            r_orig, r_dir, r_w, t_orig, t_dir, t_w):
+    """Mirror and refracted rays of each hit ray idx[i], i in a..b, with their throughput
+    weights, written at i; the hit's data is read in place, its material from
+    `materials[obj]`."""
+    for i in range(a, b):
+        q = idx[i]
+        m = obj[q]
+        d = load3(dirs, q, 0)
+        n = face_forward(load3(normal, q, 0), d)
+        entering = dot(load3(geo_normal, q, 0), d) < 0.0
+        refl = materials[m, MAT_REFLECTION]
+        metallic = materials[m, MAT_METALLIC]
+        trans = materials[m, MAT_TRANSMISSION]
+        ior = materials[m, MAT_IOR]
+        cos_i = -dot(n, d)
+        if cos_i < 0.0:
+            cos_i = 0.0
+        wr = 0.0
+        wt = 0.0
+        cos_t = 0.0
+        eta = 1.0 / ior if entering else ior
+        if trans > 0.0:
+            f, cos_t = _fresnel(cos_i, eta)
+            wr = trans * f
+            wt = trans * (1.0 - f)
+        for c in range(3):
+            tint = materials[m, MAT_COLOR + c] if metallic > 0.0 else 1.0
+            r_w[i, c] = weight[q, c] * (refl * tint + wr)
+            t_w[i, c] = weight[q, c] * wt * materials[m, MAT_COLOR + c]
+        p = load3(pos, q, 0)
+        store3(r_dir, i, 0, normalize(reflect(d, n, cos_i)))
+        store3(r_orig, i, 0, add(p, scale(n, offset[q])))
+        store3(t_dir, i, 0, normalize(refract(d, n, eta, cos_i, cos_t)) if wt > 0.0 else d)
+        store3(t_orig, i, 0, sub(p, scale(n, offset[q])))
+
+
+@numba.njit(cache=True, nogil=True)
+def add_hit_radiance(a, b, radiance, sample_id, weight, idx, obj, materials, ambient, s_rgb,
+                     vis, total):
+    """radiance[sample_id] += weight * colour of each hit ray idx[i], i in a..b.
+
+    colour = emission + ambient * rgb * diffuse * ambient-coefficient, plus the sum over
+    its `total` light samples (rows i * total ...) of s_rgb * vis. In ray order, like
+    `engine.kernels.add_sky`.
+    """
+    for i in range(a, b):
+        r = idx[i]
+        m = obj[r]
+        s = sample_id[r]
+        k = i * total
+        for c in range(3):
+            col = materials[m, MAT_EMISSION + c] + ambient[c] * materials[m, MAT_COLOR + c] \
+                * materials[m, MAT_DIFFUSE] * materials[m, MAT_AMBIENT]
+            if total > 0:
+                lsum = s_rgb[k, c] * vis[k, c]
+                for j in range(1, total):
+                    lsum += s_rgb[k + j, c] * vis[k + j, c]
+                col = col + lsum
+            radiance[s, c] += weight[r, c] * col
