@@ -1,0 +1,170 @@
+"""Exact quadrics behind a numba BVH: `QuadricAccelerator`.
+
+The primitives are rows of `quadric_layout` (world-space parameters, optional affine
+transforms). The constructor validates them, computes their boxes, builds a binned-SAH
+BVH (`bvh_kernels.build_kernel`, iterative, flat arrays) and stores the rows in the
+tree's leaf order, so a leaf's primitives are adjacent in memory. Unbounded
+primitives (planes) are kept after the tree's and tested for every ray.
+
+Queries run nogil kernels over contiguous chunks of rays through a ``map(work, n)``
+function: by default `MeshAccelerator.map`'s thread pool (an accelerator with no
+meshes), so quadrics and triangles share one threading pattern. Each ray is traced on
+its own, so results do not depend on the chunking.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import quadric_layout as ql
+from .bvh_kernels import build_kernel, closest_kernel, occluded_kernel
+from .quadric_kernels import bounds_kernel
+
+__all__ = ["BVH", "QuadricAccelerator"]
+
+# Boxes grow by this much of their scene's extent, so a slab test's rounding never
+# drops a hit that lies exactly on a primitive's box.
+_BOX_PAD = 1e-12
+
+
+class BVH:
+    """A binned-SAH BVH over axis-aligned boxes (lo, hi), both (n, 3) finite.
+
+    ``order`` lists the boxes in leaf order; ``boxes`` (m, 6), ``child`` (m,) and
+    ``count`` (m,) are the nodes (see `bvh_kernels`); ``depth`` the longest root-leaf
+    path, which sizes the traversal stacks."""
+
+    def __init__(self, lo, hi) -> None:
+        lo = np.ascontiguousarray(lo, dtype=np.float64)
+        hi = np.ascontiguousarray(hi, dtype=np.float64)
+        if lo.shape != hi.shape or lo.ndim != 2 or lo.shape[1] != 3:
+            raise ValueError(f"lo and hi must both be (n, 3), got {lo.shape}, {hi.shape}")
+        if not (np.isfinite(lo).all() and np.isfinite(hi).all()) or (lo > hi).any():
+            raise ValueError("boxes must be finite with lo <= hi")
+        n = lo.shape[0]
+        self.order = np.arange(n, dtype=np.int64)
+        slots = max(1, 2 * n - 1)
+        boxes = np.empty((slots, 6))
+        child = np.empty(slots, np.int64)
+        count = np.empty(slots, np.int64)
+        m, depth = build_kernel(np.concatenate([lo, hi], axis=1), self.order, boxes, child,
+                                count)
+        self.boxes, self.child, self.count = boxes[:m], child[:m], count[:m]
+        self.depth = int(depth)
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.boxes.shape[0])
+
+
+def _rays(origins, directions, tmax):
+    o = np.ascontiguousarray(origins, dtype=np.float64)
+    d = np.ascontiguousarray(directions, dtype=np.float64)
+    if o.ndim == 1:
+        o = o[None, :]
+    if d.ndim == 1:
+        d = d[None, :]
+    n = max(o.shape[0], d.shape[0])
+    if o.shape[1:] != (3,) or d.shape[1:] != (3,) or {o.shape[0], d.shape[0]} - {1, n}:
+        raise ValueError(f"origins and directions must be (n, 3), got {o.shape}, {d.shape}")
+    o = np.ascontiguousarray(np.broadcast_to(o, (n, 3)))
+    d = np.ascontiguousarray(np.broadcast_to(d, (n, 3)))
+    tm = np.asarray(tmax, dtype=np.float64)
+    if np.isnan(tm).any() or (tm < 0).any():
+        raise ValueError("tmax must be >= 0 (and not NaN)")
+    return o, d, np.ascontiguousarray(np.broadcast_to(tm, (n,)))
+
+
+class QuadricAccelerator:
+    """Closest-hit and occlusion queries against exact quadrics.
+
+    ``prims`` is a float64 (n, ROW) array of `quadric_layout` rows; ``xforms`` an
+    optional (m, 12) table of local -> world affine maps (row-major 3x4) that rows
+    refer to by their XF column. ``map(work, n)`` runs ``work(a, b)`` over chunks
+    covering range(n); by default an empty `MeshAccelerator`'s pool with ``threads``.
+    Bad rows raise ValueError naming the primitive's index.
+    """
+
+    def __init__(self, prims, xforms=None, threads: int | None = None, map=None) -> None:
+        prims = np.ascontiguousarray(prims, dtype=np.float64)
+        if prims.ndim == 1 and prims.shape[0] == 0:
+            prims = prims.reshape(0, ql.ROW)
+        fwd = np.zeros((0, ql.XF_WIDTH)) if xforms is None else \
+            np.ascontiguousarray(xforms, dtype=np.float64).reshape(-1, ql.XF_WIDTH)
+        ql.validate(prims, fwd.shape[0])
+        if not np.isfinite(fwd).all():
+            raise ValueError("transforms must be finite")
+        inv = np.zeros_like(fwd)
+        if fwd.shape[0]:
+            mats = np.zeros((fwd.shape[0], 4, 4))
+            mats[:, :3, :] = fwd.reshape(-1, 3, 4)
+            mats[:, 3, 3] = 1.0
+            det = np.linalg.det(mats[:, :3, :3])
+            bad = ~(np.abs(det) > 1e-300)
+            if bad.any():
+                raise ValueError(f"transform {int(np.argmax(bad))} is singular")
+            inv = np.ascontiguousarray(np.linalg.inv(mats)[:, :3, :].reshape(-1, ql.XF_WIDTH))
+        n = prims.shape[0]
+        lo, hi = np.empty((n, 3)), np.empty((n, 3))
+        if n:
+            bounds_kernel(prims, fwd, lo, hi)
+        bounded = np.isfinite(lo).all(axis=1) & np.isfinite(hi).all(axis=1)
+        idx_b = np.flatnonzero(bounded)
+        idx_u = np.flatnonzero(~bounded)
+        if len(idx_b):
+            self._lo, self._hi = lo[idx_b].min(axis=0), hi[idx_b].max(axis=0)
+        else:
+            self._lo = self._hi = np.zeros(3)
+        pad = _BOX_PAD * (float(np.abs(self._hi - self._lo).max()) + float(
+            np.abs(np.concatenate([self._lo, self._hi])).max()))
+        self._bvh = BVH(lo[idx_b] - pad, hi[idx_b] + pad)
+        self._order = np.ascontiguousarray(np.concatenate([idx_b[self._bvh.order], idx_u]))
+        self._prims = np.ascontiguousarray(prims[self._order])
+        self._inv = inv
+        self._n_bvh = len(idx_b)
+        if map is None:
+            from .embree import MeshAccelerator  # its pool, without any meshes
+
+            self._pool_owner = MeshAccelerator([], threads=threads)
+            map = self._pool_owner.map
+        self._map = map
+
+    @property
+    def n_prims(self) -> int:
+        return int(self._prims.shape[0])
+
+    @property
+    def bvh(self) -> BVH:
+        return self._bvh
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) of the bounded primitives (planes excluded); zeros when none."""
+        return self._lo.copy(), self._hi.copy()
+
+    def intersect(self, origins, directions, tmax=np.inf):
+        """Closest hits in (0, tmax]: (t (n,) inf on a miss, prim (n,) int64 index into
+        the constructor's rows or -1, normal (n, 3) unit outward, zeros on a miss).
+
+        ``t`` is in units of each direction's length; directions need not be unit."""
+        o, d, tm = _rays(origins, directions, tmax)
+        n = o.shape[0]
+        t = np.empty(n)
+        prim = np.empty(n, np.int64)
+        normal = np.empty((n, 3))
+        b = self._bvh
+        self._map(lambda a, e: closest_kernel(a, e, o, d, tm, b.boxes, b.child, b.count,
+                                              self._prims, self._inv, self._order,
+                                              self._n_bvh, b.depth, t, prim, normal), n)
+        return t, prim, normal
+
+    def occluded(self, origins, directions, tmax=np.inf) -> np.ndarray:
+        """True where any primitive lies on the ray within (0, tmax]."""
+        o, d, tm = _rays(origins, directions, tmax)
+        n = o.shape[0]
+        out = np.empty(n, dtype=bool)
+        b = self._bvh
+        self._map(lambda a, e: occluded_kernel(a, e, o, d, tm, b.boxes, b.child, b.count,
+                                               self._prims, self._inv, self._n_bvh, b.depth,
+                                               out), n)
+        return out
