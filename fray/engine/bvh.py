@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import quadric_layout as ql
-from .bvh_kernels import build_kernel, closest_kernel, occluded_kernel
+from .bvh_kernels import BOX, CHILD, COUNT, NODE, build_kernel, closest_kernel, occluded_kernel
 from .quadric_kernels import bounds_kernel
 
 __all__ = ["BVH", "QuadricAccelerator"]
@@ -30,9 +30,9 @@ _BOX_PAD = 1e-12
 class BVH:
     """A binned-SAH BVH over axis-aligned boxes (lo, hi), both (n, 3) finite.
 
-    ``order`` lists the boxes in leaf order; ``boxes`` (m, 6), ``child`` (m,) and
-    ``count`` (m,) are the nodes (see `bvh_kernels`); ``depth`` the longest root-leaf
-    path, which sizes the traversal stacks."""
+    ``order`` lists the boxes in leaf order; ``nodes`` (m, NODE) the tree (see
+    `bvh_kernels`), with `boxes`, `child` and `count` as views; ``depth`` the longest
+    root-leaf path, which sizes the traversal stacks."""
 
     def __init__(self, lo, hi) -> None:
         lo = np.ascontiguousarray(lo, dtype=np.float64)
@@ -44,17 +44,26 @@ class BVH:
         n = lo.shape[0]
         self.order = np.arange(n, dtype=np.int64)
         slots = max(1, 2 * n - 1)
-        boxes = np.empty((slots, 6))
-        child = np.empty(slots, np.int64)
-        count = np.empty(slots, np.int64)
-        m, depth = build_kernel(np.concatenate([lo, hi], axis=1), self.order, boxes, child,
-                                count)
-        self.boxes, self.child, self.count = boxes[:m], child[:m], count[:m]
+        nodes = np.empty((slots, NODE))
+        m, depth = build_kernel(np.concatenate([lo, hi], axis=1), self.order, nodes)
+        self.nodes = nodes[:m]
         self.depth = int(depth)
 
     @property
     def n_nodes(self) -> int:
-        return int(self.boxes.shape[0])
+        return int(self.nodes.shape[0])
+
+    @property
+    def boxes(self) -> np.ndarray:
+        return self.nodes[:, BOX:BOX + 6]
+
+    @property
+    def child(self) -> np.ndarray:
+        return self.nodes[:, CHILD].astype(np.int64)
+
+    @property
+    def count(self) -> np.ndarray:
+        return self.nodes[:, COUNT].astype(np.int64)
 
 
 def _rays(origins, directions, tmax):
@@ -117,9 +126,16 @@ class QuadricAccelerator:
             self._lo = self._hi = np.zeros(3)
         pad = _BOX_PAD * (float(np.abs(self._hi - self._lo).max()) + float(
             np.abs(np.concatenate([self._lo, self._hi])).max()))
-        self._bvh = BVH(lo[idx_b] - pad, hi[idx_b] + pad)
-        self._order = np.ascontiguousarray(np.concatenate([idx_b[self._bvh.order], idx_u]))
-        self._prims = np.ascontiguousarray(prims[self._order])
+        if len(idx_u):
+            lo, hi = lo[idx_b], hi[idx_b]
+        lo -= pad
+        hi += pad
+        self._bvh = BVH(lo, hi)
+        del lo, hi
+        order = self._bvh.order if not len(idx_u) else \
+            np.concatenate([idx_b[self._bvh.order], idx_u])
+        self._order = np.ascontiguousarray(order)
+        self._prims = np.take(prims, self._order, axis=0)
         self._inv = inv
         self._n_bvh = len(idx_b)
         if map is None:
@@ -153,9 +169,9 @@ class QuadricAccelerator:
         prim = np.empty(n, np.int64)
         normal = np.empty((n, 3))
         b = self._bvh
-        self._map(lambda a, e: closest_kernel(a, e, o, d, tm, b.boxes, b.child, b.count,
-                                              self._prims, self._inv, self._order,
-                                              self._n_bvh, b.depth, t, prim, normal), n)
+        self._map(lambda a, e: closest_kernel(a, e, o, d, tm, b.nodes, self._prims, self._inv,
+                                              self._order, self._n_bvh, b.depth, t, prim,
+                                              normal), n)
         return t, prim, normal
 
     def occluded(self, origins, directions, tmax=np.inf) -> np.ndarray:
@@ -164,7 +180,6 @@ class QuadricAccelerator:
         n = o.shape[0]
         out = np.empty(n, dtype=bool)
         b = self._bvh
-        self._map(lambda a, e: occluded_kernel(a, e, o, d, tm, b.boxes, b.child, b.count,
-                                               self._prims, self._inv, self._n_bvh, b.depth,
-                                               out), n)
+        self._map(lambda a, e: occluded_kernel(a, e, o, d, tm, b.nodes, self._prims,
+                                               self._inv, self._n_bvh, b.depth, out), n)
         return out

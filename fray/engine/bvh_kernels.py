@@ -1,10 +1,12 @@
 """numba kernels behind `bvh.py`: a binned-SAH BVH over boxes, and its traversal.
 
-The tree is flat arrays: ``boxes`` (m, 6) float64 lo xyz, hi xyz per node; ``child``
-(m,) the first child of an interior node (its sibling is child + 1, so siblings' boxes
-are adjacent in memory) or the first primitive of a leaf; ``count`` (m,) the number of
-primitives of a leaf, 0 for an interior node. Leaves hold contiguous ranges of the
-primitives sorted by ``order`` (the caller stores its rows in that order).
+The tree is one flat float64 array ``nodes`` (m, NODE), one 64-byte cache line per
+node: lo xyz, hi xyz (BOX), CHILD the first child of an interior node (its sibling is
+child + 1, so siblings are adjacent in memory) or the first primitive of a leaf, and
+COUNT the number of primitives of a leaf, 0 for an interior node (both exact integers
+stored as floats). Interleaving matters: on a million primitives each node visit is a
+cache miss, and separate box/child/count arrays made it three. Leaves hold contiguous
+ranges of the primitives sorted by ``order`` (the caller stores its rows in that order).
 
 Building and traversal are iterative with explicit stacks (no recursion limit; the
 traversal stack is sized by the tree's depth, which the build returns). Traversal is
@@ -18,10 +20,14 @@ from numba import njit
 
 from .quadric_kernels import intersect_prim, prim_normal
 
-__all__ = ["build_kernel", "closest_kernel", "occluded_kernel", "BINS", "MAX_LEAF"]
+__all__ = ["build_kernel", "closest_kernel", "occluded_kernel", "BINS", "MAX_LEAF", "MIN_SPLIT",
+           "NODE", "BOX", "CHILD", "COUNT"]
+
+NODE, BOX, CHILD, COUNT = 8, 0, 6, 7  # node row width; columns: box (6), child, count
 
 BINS = 16        # SAH candidate planes per node, on the longest centroid axis
 MAX_LEAF = 8     # more primitives than this are always split (if they can be)
+MIN_SPLIT = 2    # this many or fewer are a leaf without a SAH test (halves the nodes)
 _C_TRAVERSE = 1.0  # cost of a node visit relative to ...
 _C_PRIM = 2.0      # ... one quadric test (a few box tests' worth)
 _OPTS = dict(cache=True, nogil=True, error_model="numpy")
@@ -62,20 +68,21 @@ def _merge(dst, a, src, b):  # pragma: no cover
 
 
 @njit(**_OPTS)
-def build_kernel(rec, order, boxes, child, count):  # pragma: no cover
+def build_kernel(rec, order, nodes):  # pragma: no cover
     """Build the tree over records ``rec`` (n, 6) = lo xyz, hi xyz of each box.
 
     ``rec`` and ``order`` (n,) are permuted together in place, so the binning and
     partition passes stream through memory instead of gathering; each node's box and
     centroid box come from its parent's bins, so a node costs two passes (bin,
-    partition). ``boxes``, ``child``, ``count`` need room for 2n - 1 nodes. Returns
+    partition). ``nodes`` needs room for 2n - 1 rows. Returns
     (number of nodes, depth)."""
     n = rec.shape[0]
     if n == 0:
         return 0, 0
-    # pending nodes (LIFO): node, start, end, depth; and their box + centroid box
-    work = np.empty((n + 1, 4), np.int64)
-    wbox = np.empty((n + 1, 12))
+    # pending nodes (LIFO): node, start, end, depth; and their box + centroid box. It
+    # holds about one node per level; grown by doubling if a lopsided tree needs more.
+    work = np.empty((64, 4), np.int64)
+    wbox = np.empty((64, 12))
     _empty(wbox, 0)
     for k in range(n):
         _grow(wbox, 0, rec, k)
@@ -94,7 +101,7 @@ def build_kernel(rec, order, boxes, child, count):  # pragma: no cover
         node, s, e, depth = work[top, 0], work[top, 1], work[top, 2], work[top, 3]
         max_depth = max(max_depth, depth)
         for j in range(6):
-            boxes[node, j] = wbox[top, j]
+            nodes[node, BOX + j] = wbox[top, j]
         m = e - s
         axis = 0
         for j in range(1, 3):
@@ -104,7 +111,7 @@ def build_kernel(rec, order, boxes, child, count):  # pragma: no cover
         extent = wbox[top, 9 + axis] - c0
         split = -1  # bins left of the chosen plane, or -1 for "no split"
         mid = s
-        if m > 1 and extent > 0.0:
+        if m > MIN_SPLIT and extent > 0.0:
             nbins = min(BINS, m + 2)  # small nodes: fewer bins, less per-node overhead
             scale = nbins * (1.0 - 1e-12) / extent
             bin_count[:nbins] = 0
@@ -167,14 +174,20 @@ def build_kernel(rec, order, boxes, child, count):  # pragma: no cover
                 _grow(kids, 0, rec, k)
             for k in range(mid, e):
                 _grow(kids, 1, rec, k)
-        if split < 0 or m == 1:
-            child[node] = s
-            count[node] = m
+        if split < 0 or m <= MIN_SPLIT:
+            nodes[node, CHILD] = s
+            nodes[node, COUNT] = m
             continue
+        if top + 2 > work.shape[0]:
+            work2 = np.empty((2 * work.shape[0], 4), np.int64)
+            wbox2 = np.empty((2 * work.shape[0], 12))
+            work2[:top] = work[:top]
+            wbox2[:top] = wbox[:top]
+            work, wbox = work2, wbox2
         left = n_nodes
         n_nodes += 2
-        child[node] = left
-        count[node] = 0
+        nodes[node, CHILD] = left
+        nodes[node, COUNT] = 0
         work[top, 0], work[top, 1], work[top, 2], work[top, 3] = left + 1, mid, e, depth + 1
         _empty(wbox, top)
         _merge(wbox, top, kids, 1)
@@ -187,16 +200,16 @@ def build_kernel(rec, order, boxes, child, count):  # pragma: no cover
 
 
 @njit(**dict(_OPTS, inline="always"))
-def _enter(boxes, k, ox, oy, oz, ix, iy, iz, tfar):  # pragma: no cover
+def _enter(nodes, k, ox, oy, oz, ix, iy, iz, tfar):  # pragma: no cover
     """Entry distance of the ray into node k's box within [0, tfar], or inf."""
-    t0 = (boxes[k, 0] - ox) * ix
-    t1 = (boxes[k, 3] - ox) * ix
+    t0 = (nodes[k, BOX] - ox) * ix
+    t1 = (nodes[k, BOX + 3] - ox) * ix
     tn, tf = min(t0, t1), max(t0, t1)
-    t0 = (boxes[k, 1] - oy) * iy
-    t1 = (boxes[k, 4] - oy) * iy
+    t0 = (nodes[k, BOX + 1] - oy) * iy
+    t1 = (nodes[k, BOX + 4] - oy) * iy
     tn, tf = max(tn, min(t0, t1)), min(tf, max(t0, t1))
-    t0 = (boxes[k, 2] - oz) * iz
-    t1 = (boxes[k, 5] - oz) * iz
+    t0 = (nodes[k, BOX + 2] - oz) * iz
+    t1 = (nodes[k, BOX + 5] - oz) * iz
     tn, tf = max(tn, min(t0, t1), 0.0), min(tf, max(t0, t1), tfar)
     return tn if tn <= tf else np.inf
 
@@ -208,7 +221,7 @@ def _inverse(d):  # pragma: no cover
 
 
 @njit(**dict(_OPTS, inline="always"))
-def _trace(ox, oy, oz, dx, dy, dz, tmax, boxes, child, count, prims, inv, n_bvh,
+def _trace(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh,
            stack_node, stack_t, any_hit):  # pragma: no cover
     """(t, sorted primitive index or -1, part) of the closest hit (or, with ``any_hit``,
     the first found) in (0, tmax]. Primitives from n_bvh on are unbounded: tested
@@ -223,14 +236,14 @@ def _trace(ox, oy, oz, dx, dy, dz, tmax, boxes, child, count, prims, inv, n_bvh,
     if n_bvh == 0:
         return best, arg, arg_part
     ix, iy, iz = _inverse(dx), _inverse(dy), _inverse(dz)
-    if _enter(boxes, 0, ox, oy, oz, ix, iy, iz, best) == np.inf:
+    if _enter(nodes, 0, ox, oy, oz, ix, iy, iz, best) == np.inf:
         return best, arg, arg_part
     node = 0
     sp = 0
     while True:
-        m = count[node]
+        m = int(nodes[node, COUNT])
         if m > 0:
-            first = child[node]
+            first = int(nodes[node, CHILD])
             for i in range(first, first + m):
                 t, part = intersect_prim(prims, inv, i, ox, oy, oz, dx, dy, dz, best)
                 if part >= 0 and (arg < 0 or t < best):
@@ -238,9 +251,9 @@ def _trace(ox, oy, oz, dx, dy, dz, tmax, boxes, child, count, prims, inv, n_bvh,
                     if any_hit:
                         return best, arg, arg_part
         else:
-            c = child[node]
-            t0 = _enter(boxes, c, ox, oy, oz, ix, iy, iz, best)
-            t1 = _enter(boxes, c + 1, ox, oy, oz, ix, iy, iz, best)
+            c = int(nodes[node, CHILD])
+            t0 = _enter(nodes, c, ox, oy, oz, ix, iy, iz, best)
+            t1 = _enter(nodes, c + 1, ox, oy, oz, ix, iy, iz, best)
             if t0 != np.inf or t1 != np.inf:
                 if t1 < t0:
                     near, far, t_far = c + 1, c, t0
@@ -264,7 +277,7 @@ def _trace(ox, oy, oz, dx, dy, dz, tmax, boxes, child, count, prims, inv, n_bvh,
 
 
 @njit(**_OPTS)
-def closest_kernel(a, b, origins, dirs, tmax, boxes, child, count, prims, inv, order, n_bvh,
+def closest_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, order, n_bvh,
                    depth, t_out, prim_out, normal_out):  # pragma: no cover
     """Closest hits of rays a..b: t (inf on a miss), original primitive index (-1),
     unit outward normal (zeros on a miss)."""
@@ -273,7 +286,7 @@ def closest_kernel(a, b, origins, dirs, tmax, boxes, child, count, prims, inv, o
     for r in range(a, b):
         ox, oy, oz = origins[r, 0], origins[r, 1], origins[r, 2]
         dx, dy, dz = dirs[r, 0], dirs[r, 1], dirs[r, 2]
-        t, i, part = _trace(ox, oy, oz, dx, dy, dz, tmax[r], boxes, child, count, prims, inv,
+        t, i, part = _trace(ox, oy, oz, dx, dy, dz, tmax[r], nodes, prims, inv,
                             n_bvh, stack_node, stack_t, False)
         if i < 0:
             t_out[r] = np.inf
@@ -287,13 +300,13 @@ def closest_kernel(a, b, origins, dirs, tmax, boxes, child, count, prims, inv, o
 
 
 @njit(**_OPTS)
-def occluded_kernel(a, b, origins, dirs, tmax, boxes, child, count, prims, inv, n_bvh, depth,
+def occluded_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, n_bvh, depth,
                     out):  # pragma: no cover
     """True for rays a..b that hit anything in (0, tmax] (stops at the first hit)."""
     stack_node = np.empty(depth + 1, np.int64)
     stack_t = np.empty(depth + 1)
     for r in range(a, b):
         _, i, _ = _trace(origins[r, 0], origins[r, 1], origins[r, 2], dirs[r, 0], dirs[r, 1],
-                         dirs[r, 2], tmax[r], boxes, child, count, prims, inv, n_bvh,
+                         dirs[r, 2], tmax[r], nodes, prims, inv, n_bvh,
                          stack_node, stack_t, True)
         out[r] = i >= 0
