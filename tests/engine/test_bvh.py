@@ -168,3 +168,13 @@ def test_hundred_thousand_spheres_build_quickly():
     start = time.perf_counter()
     QuadricAccelerator(rows, map=serial)
     assert time.perf_counter() - start < 2.0  # ~0.1 s measured; loose for loaded machines
+
+
+def test_zero_and_nan_directions_miss():
+    rows, xforms = random_scene(np.random.default_rng(5), 600)
+    acc = QuadricAccelerator(rows, xforms, map=serial)
+    o = np.zeros((4, 3))
+    d = np.array([[0, 0, 0.0], [np.nan, 0, 1.0], [0, np.nan, np.nan], [0, 0, 0.0]])
+    t, prim, nrm = acc.intersect(o, d)
+    assert np.isinf(t).all() and (prim == -1).all() and (nrm == 0).all()
+    assert not acc.occluded(o, d).any()
