@@ -1,16 +1,32 @@
 """numba kernel: robust ray marching of any traced field by interval root isolation.
 
-No `max_gradient` is needed.  Each ray walks its segment front to back; a piece
-[t, t + h] is skipped when the interval enclosure of F over its bounding box
-excludes 0 (proof that no surface lies there), and halved otherwise.  A piece
-shorter than `eps` whose end values change sign holds a root, which bisection
-then pins down.  Skipped pieces double in length, so empty space costs a few
-steps, and no step can jump over a surface the way a mis-tuned sphere tracer
-can.  Rays run in chunks so the tape interpreters share each instruction's
-decoding across many rays; finished rays are compacted out after every step.
+No `max_gradient` is needed.  Each ray walks its segment [t0, t1] front to back in
+pieces [t, t + h].  A piece is skipped when an enclosure of F over it excludes 0 (a
+proof that no surface lies there) and halved otherwise.  Two enclosures are tried,
+the cheap one first: the plain interval extension of the tape over the piece's
+bounding box, then, for continuous fields on pieces short enough to pay, the
+mean-value form along the ray, F(mid) ± max|∇F·d|·h/2.  A piece no longer than
+`eps` whose end values lie on different sides holds a root, which false position
+(Illinois) pins down, with bisection where a value is undefined.  Skipped pieces
+double in length, so empty space costs a few steps, and no step can jump over a
+surface the way a mis-tuned sphere tracer can.
+
+Rays run in chunks of CHUNK lanes so the tape interpreters share each
+instruction's decoding across many rays.  `_march_chunk` is the loop; one step of
+it, for all the chunk's active rays at once:
+
+1. `_piece_boxes`      boxes of the rays' next pieces, enclosed by the interval tape;
+2. `_triage`           pieces proven free are accepted (`_accept`), short undecided
+3. `_mean_value_test`  ones get the mean-value form (`_midpoints` feed it);
+4. `_halve_or_pick`    undecided pieces longer than eps are halved, others kept;
+5. `_find_brackets`    F at the kept pieces' ends: a change of side is a bracket;
+6. `_secant_points`,   false position in every bracket, `refine` times,
+   `_update_brackets`  then `_report_hits`;
+7. `_compact`          finished rays leave the active list.
 """
 
 import math
+from collections import namedtuple
 
 import numba
 import numpy as np
@@ -28,26 +44,427 @@ FLAG_NAN = 1
 # ones the gradient's enclosure is too wide to help and only costs time
 MVF_FRACTION = 1.0 / 64.0
 
+# The marcher's state, per chunk.  "Lane" r is ray s + r of the chunk starting at s;
+# "slot" j is a position in the list being processed (slot j of the active list holds
+# lane active[j]); the interpreters read and write by slot.
 
-@numba.njit(cache=True, inline="always")
+# Per lane, kept from step to step.
+#   t        start of the ray's current piece (all of [t0, t] is proven free)
+#   h        length of the next piece to try
+#   t_end    end of the current piece: min(t + h, t1)
+#   mvf_len  pieces no longer than this try the mean-value form (adapted per ray)
+#   side     side of the last proven piece: +1 outside, -1 inside, 0 none yet
+Lanes = namedtuple("Lanes", "t h t_end mvf_len side")
+
+# Per lane, while the ray refines a root in [ta, tb].
+#   ta, tb        bracket ends: ta still on the ray's starting side, tb past the crossing
+#   fa, fb        F at ta and tb, scaled down by the Illinois rule
+#   start_inside  the ray's starting side (F(ta) <= 0)
+#   t_try         the point tried in the current refinement step
+Brackets = namedtuple("Brackets", "ta tb fa fb start_inside t_try")
+
+# Per slot, rewritten by every step.
+#   box_lo, box_hi (3, CHUNK)       bounding box of slot j's piece
+#   f_lo, f_hi     (CHUNK,)         F's enclosure over box j (rows of the interval registers)
+#   pts            (3, CHUNK)       points handed to the point interpreter
+#   f_val          (CHUNK,)         F at pts[:, j] (a row of the point registers)
+#   f_start        (CHUNK,)         F at the start of candidate j's piece
+#   mvf_lo, mvf_hi (3, CHUNK)       boxes of the pieces under the mean-value test
+#   glo, ghi       (gnregs, CHUNK)  gradient tape's interval registers over those boxes
+#   freed          (CHUNK,)         the mean-value form proved slot q's piece free
+Work = namedtuple("Work", "box_lo box_hi f_lo f_hi pts f_val f_start mvf_lo mvf_hi glo ghi "
+                          "freed")
+
+# Index lists, each a (CHUNK,) int64 array whose first n entries count.
+#   active     lanes still marching
+#   mvf        slots of `active` whose piece goes to the mean-value test
+#   undecided  slots of `active` whose piece may hold a surface
+#   cand       lanes whose undecided piece is no longer than eps; after
+#              `_find_brackets`, its first entries are the lanes with a bracket
+Lists = namedtuple("Lists", "active mvf undecided cand")
+
+# The field's tapes and the rays' inputs and outputs, as handed to `march`.
+#   code, consts, out      value tape and the register holding F
+#   gcode, gconsts, gouts  gradient tape and the registers holding dF/dx, dF/dy, dF/dz
+#   origins, dirs (n, 3), t0, t1 (n,): rays and the segments searched
+#   t_hit, status, flags (n,): the results
+Tapes = namedtuple("Tapes", "code consts out gcode gconsts gouts")
+Rays = namedtuple("Rays", "origins dirs t0 t1")
+Results = namedtuple("Results", "t_hit status flags")
+
+# All functions here are plain numba functions, which LLVM inlines.  The steps take the
+# state tuples, unpack them before their loops and call no tape interpreter: those
+# calls sit in `_march_chunk`, on its own local arrays.  Numba counts references to
+# arrays atomically, and could not drop the counts of arrays taken out of a tuple and
+# live across a call that may raise (an interpreter), nor of arrays handed to an
+# inline="always" function inside a loop: a split built either way was 15-20% slower.
+_step = numba.njit(cache=True, error_model="numpy")
+
+
+@_step
 def _inside(f):
     return f <= 0.0  # NaN is outside
 
 
-@numba.njit(cache=True, inline="always")
-def _accept(r, g, side_new, grow, t, tb, h, sgn, t1, t_hit, status):
-    """Step over a piece proven to lie on one side (+1 outside, -1 inside).  If the ray
-    was on the other side before it, the crossing sits on the piece's start: a hit
-    (rounding can put a root exactly between two proven pieces)."""
-    if sgn[r] != 0 and side_new != sgn[r]:
+@_step
+def _start_chunk(rays, res, s, m, lanes, active):
+    """Lanes 0..m-1 take rays s..s+m-1.  A ray with t1 > t0 starts at t0 with a first
+    piece of 1/16 of its span, trying the mean-value form below MVF_FRACTION of it;
+    an empty segment is a miss.  Returns the number of active lanes."""
+    t0, t1 = rays.t0, rays.t1
+    t_hit, status, flags = res
+    t, h, mvf_len = lanes.t, lanes.h, lanes.mvf_len
+    nact = 0
+    for r in range(m):
+        g = s + r
+        t_hit[g] = np.inf
+        flags[g] = 0
+        if t1[g] > t0[g]:
+            status[g] = STATUS_ACTIVE
+            t[r] = t0[g]
+            h[r] = (t1[g] - t0[g]) * 0.0625
+            mvf_len[r] = (t1[g] - t0[g]) * MVF_FRACTION
+            active[nact] = r
+            nact += 1
+        else:
+            status[g] = STATUS_MISS
+    return nact
+
+
+@_step
+def _accept(t, t_end, h, side, t1, t_hit, status, r, g, side_new, grow):
+    """Step over a piece proven to lie on one side (+1 outside, -1 inside): t moves to
+    its end and h scales by `grow`; past t1 the ray misses.  If the last proven piece
+    lay on the other side, the crossing sits on the piece's start: a hit (rounding can
+    put a root exactly between two proven pieces).  Arrays as in `Lanes`, `Rays` and
+    `Results`; lane r is ray g."""
+    if side[r] != 0 and side_new != side[r]:
         t_hit[g] = t[r]
         status[g] = STATUS_HIT
         return
-    sgn[r] = side_new
-    t[r] = tb[r]
+    side[r] = side_new
+    t[r] = t_end[r]
     h[r] *= grow
     if t[r] >= t1[g]:
         status[g] = STATUS_MISS
+
+
+@_step
+def _piece_boxes(rays, s, nact, lanes, work, active):
+    """Each active ray's piece [t, t_end], t_end = min(t + h, t1), and its bounding box:
+    the points o + τd, τ in the piece, lie in the box spanned by the two end points
+    (each coordinate is monotone in τ).  The interval tape then encloses F over it."""
+    origins, dirs, t1 = rays.origins, rays.dirs, rays.t1
+    t, h, t_end = lanes.t, lanes.h, lanes.t_end
+    box_lo, box_hi = work.box_lo, work.box_hi
+    for j in range(nact):
+        r = active[j]
+        g = s + r
+        ta = t[r]
+        tb = min(ta + h[r], t1[g])
+        t_end[r] = tb
+        for a in range(3):
+            pa = origins[g, a] + ta * dirs[g, a]
+            pb = origins[g, a] + tb * dirs[g, a]
+            box_lo[a, j] = min(pa, pb)
+            box_hi[a, j] = max(pa, pb)
+
+
+@_step
+def _triage(use_mvf, rays, res, s, nact, lanes, work, lists):
+    """Sort the active rays by their enclosure [f_lo, f_hi] of F over the piece.  f_lo > 0
+    or f_hi < 0 proves the piece free of surface (so does a NaN enclosure, which flags
+    the ray): the ray accepts it and doubles h.  An undecided piece no longer than the
+    ray's mvf_len goes to the mean-value test, any other joins the undecided.
+    Returns (number for the mean-value test, number undecided)."""
+    t1 = rays.t1
+    t_hit, status, flags = res
+    t, h, t_end, mvf_len, side = lanes
+    active, mvf, undecided = lists.active, lists.mvf, lists.undecided
+    f_lo, f_hi = work.f_lo, work.f_hi
+    nmvf = 0
+    nund = 0
+    for j in range(nact):
+        r = active[j]
+        g = s + r
+        fl = f_lo[j]
+        fh = f_hi[j]
+        if fl != fl:
+            flags[g] |= FLAG_NAN
+        if fl != fl or fl > 0.0 or fh < 0.0:
+            _accept(t, t_end, h, side, t1, t_hit, status, r, g, -1 if fh < 0.0 else 1, 2.0)
+        elif use_mvf and t_end[r] - t[r] <= mvf_len[r]:
+            mvf[nmvf] = j
+            nmvf += 1
+        else:
+            undecided[nund] = j
+            nund += 1
+    return nmvf, nund
+
+
+@_step
+def _midpoints(rays, s, nmvf, lanes, work, lists):
+    """Inputs of the mean-value test, slot q for piece mvf[q]: its box again (for the
+    gradient tape's enclosure) and its midpoint o + τd, τ = (t + t_end)/2 (for F)."""
+    origins, dirs = rays.origins, rays.dirs
+    t, t_end = lanes.t, lanes.t_end
+    active, mvf = lists.active, lists.mvf
+    box_lo, box_hi, mvf_lo, mvf_hi, pts = (work.box_lo, work.box_hi, work.mvf_lo,
+                                           work.mvf_hi, work.pts)
+    for q in range(nmvf):
+        j = mvf[q]
+        r = active[j]
+        g = s + r
+        tm = 0.5 * (t[r] + t_end[r])
+        for a in range(3):
+            mvf_lo[a, q] = box_lo[a, j]
+            mvf_hi[a, q] = box_hi[a, j]
+            pts[a, q] = origins[g, a] + tm * dirs[g, a]
+
+
+@_step
+def _slope_bound(dirs, glo, ghi, gouts, g, q):
+    """max |∇F·d| over slot q's box for ray g, from the gradient tape's enclosures
+    [glo, ghi] of each ∂F/∂x_a: interval arithmetic on Σ d_a ∂F/∂x_a, the sign of d_a
+    picking the bound."""
+    dl = 0.0
+    dh = 0.0
+    for a in range(3):
+        da = dirs[g, a]
+        gl = glo[gouts[a], q]
+        gh = ghi[gouts[a], q]
+        if da >= 0.0:
+            dl += da * gl
+            dh += da * gh
+        else:
+            dl += da * gh
+            dh += da * gl
+    return max(abs(dl), abs(dh))
+
+
+@_step
+def _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work, lists):
+    """The mean-value form along the ray: over the piece [t, t_end], F lies in F(mid) ± w
+    with w = max|∇F·d| · (t_end - t)/2, widened by a relative 1e-6 and an absolute
+    1e-10 for rounding (F(mid) and the plain enclosures round differently, and a root
+    on a piece's end must not fall between).  If 0 lies outside, the ray accepts the
+    piece and doubles mvf_len (at most its span); otherwise it halves mvf_len and the
+    piece joins the undecided.  Returns the number undecided."""
+    dirs, t0, t1 = rays.dirs, rays.t0, rays.t1
+    t_hit, status, flags = res
+    t, h, t_end, mvf_len, side = lanes
+    active, mvf, undecided = lists.active, lists.mvf, lists.undecided
+    f_val, glo, ghi, freed = work.f_val, work.glo, work.ghi, work.freed
+    for q in range(nmvf):
+        r = active[mvf[q]]
+        g = s + r
+        slope = _slope_bound(dirs, glo, ghi, gouts, g, q)
+        fm = f_val[q]
+        w = 0.5 * slope * (t_end[r] - t[r]) * (1.0 + 1e-6) + 1e-10
+        freed[q] = (fm == fm and w == w and w < np.inf
+                    and (fm - w > 0.0 or fm + w < 0.0))
+        span = t1[g] - t0[g]
+        if freed[q]:
+            mvf_len[r] = min(2.0 * mvf_len[r], span)
+        else:
+            mvf_len[r] *= 0.5
+        if freed[q]:
+            _accept(t, t_end, h, side, t1, t_hit, status, r, g, -1 if fm < 0.0 else 1, 2.0)
+    for q in range(nmvf):
+        if not freed[q]:
+            undecided[nund] = mvf[q]
+            nund += 1
+    return nund
+
+
+@_step
+def _halve_or_pick(eps, nund, lanes, lists):
+    """An undecided piece longer than eps is halved (the ray retries from the same t
+    with h = (t_end - t)/2); a shorter one becomes a root candidate.
+    Returns the number of candidates."""
+    t, h, t_end = lanes.t, lanes.h, lanes.t_end
+    active, undecided, cand = lists.active, lists.undecided, lists.cand
+    ncand = 0
+    for q in range(nund):
+        r = active[undecided[q]]
+        if t_end[r] - t[r] <= eps:
+            cand[ncand] = r
+            ncand += 1
+        else:
+            h[r] = (t_end[r] - t[r]) * 0.5
+    return ncand
+
+
+@_step
+def _points_at(rays, s, tau, cand, n, pts):
+    """pts[:, j] = o + τd of ray s + cand[j] at τ = tau[cand[j]]."""
+    origins, dirs = rays.origins, rays.dirs
+    for j in range(n):
+        r = cand[j]
+        g = s + r
+        for a in range(3):
+            pts[a, j] = origins[g, a] + tau[r] * dirs[g, a]
+
+
+@_step
+def _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand):
+    """Given F at each candidate piece's start (f_start) and end (f_val): a change of
+    side (F <= 0 is inside; NaN counts as outside) brackets a root, so the piece becomes
+    the bracket [ta, tb] and its lane stays in `cand` (compacted in place).  Otherwise
+    the piece at most touches the surface: the ray accepts it on its end's side,
+    keeping h.  A NaN value flags the ray.  Returns the number of brackets."""
+    t1 = rays.t1
+    t_hit, status, flags = res
+    t, h, t_end, mvf_len, side = lanes
+    ta, tb, fa, fb, start_inside, t_try = brackets
+    f_start, f_val = work.f_start, work.f_val
+    nbr = 0
+    for j in range(ncand):
+        r = cand[j]
+        g = s + r
+        f0 = f_start[j]
+        f1 = f_val[j]
+        if f0 != f0 or f1 != f1:
+            flags[g] |= FLAG_NAN
+        if _inside(f0) != _inside(f1):
+            ta[r] = t[r]
+            tb[r] = t_end[r]
+            fa[r] = f0
+            fb[r] = f1
+            start_inside[r] = _inside(f0)
+            cand[nbr] = r
+            nbr += 1
+        else:
+            _accept(t, t_end, h, side, t1, t_hit, status, r, g, -1 if _inside(f1) else 1, 1.0)
+    return nbr
+
+
+@_step
+def _secant_or_mid(ta, tb, fa, fb):
+    """The zero of the secant through (ta, fa), (tb, fb) when both values are defined
+    and differ and it lies 1e-3 of the width inside the bracket; else the midpoint."""
+    w = tb - ta
+    tm = 0.5 * (ta + tb)
+    if fa == fa and fb == fb and fa != fb:
+        ts = ta - fa * w / (fb - fa)
+        if ta + 1e-3 * w < ts < tb - 1e-3 * w:
+            tm = ts
+    return tm
+
+
+@_step
+def _secant_points(rays, s, nbr, brackets, work, cand):
+    """The point each bracket tries next: t_try from `_secant_or_mid`, and o + t_try·d."""
+    ta, tb, fa, fb, start_inside, t_try = brackets
+    for j in range(nbr):
+        r = cand[j]
+        t_try[r] = _secant_or_mid(ta[r], tb[r], fa[r], fb[r])
+    _points_at(rays, s, t_try, cand, nbr, work.pts)
+
+
+@_step
+def _update_brackets(nbr, brackets, work, cand):
+    """False position with the Illinois rule: the end on F(t_try)'s side moves to t_try
+    and takes its value, the end that stays halves its value (here at every step),
+    which keeps the secant from pinning one end of a convex F."""
+    ta, tb, fa, fb, start_inside, t_try = brackets
+    f_val = work.f_val
+    for j in range(nbr):
+        r = cand[j]
+        fm = f_val[j]
+        if _inside(fm) == start_inside[r]:
+            ta[r] = t_try[r]
+            fa[r] = fm
+            fb[r] *= 0.5
+        else:
+            tb[r] = t_try[r]
+            fb[r] = fm
+            fa[r] *= 0.5
+
+
+@_step
+def _report_hits(res, s, nbr, brackets, cand):
+    """A refined ray hits at ta, the last point known on its starting side."""
+    t_hit, status = res.t_hit, res.status
+    ta = brackets.ta
+    for j in range(nbr):
+        r = cand[j]
+        t_hit[s + r] = ta[r]
+        status[s + r] = STATUS_HIT
+
+
+@_step
+def _compact(res, s, nact, active):
+    """Keep the lanes still ACTIVE, in order.  Returns their number."""
+    status = res.status
+    k = 0
+    for j in range(nact):
+        r = active[j]
+        if status[s + r] == STATUS_ACTIVE:
+            active[k] = r
+            k += 1
+    return k
+
+
+@_step
+def _march_chunk(tapes, rays, res, nregs, gnregs, use_mvf, eps, refine, max_steps, s, m):
+    """March rays s..s+m-1 (m <= CHUNK) to their first root, step by step; after
+    max_steps steps, the rays still marching give up (LIMIT).  Every evaluation of
+    the field is here, on local arrays (see `_step`)."""
+    code, consts, out, gcode, gconsts, gouts = tapes
+    status = res.status
+    lo = np.zeros((nregs, CHUNK))  # interval registers of the value tape
+    hi = np.zeros((nregs, CHUNK))
+    box_lo = np.empty((3, CHUNK))
+    box_hi = np.empty((3, CHUNK))
+    regs = np.zeros((nregs, CHUNK))  # point registers of the value tape
+    pts = np.empty((3, CHUNK))
+    glo = np.zeros((gnregs, CHUNK))  # interval registers of the gradient tape
+    ghi = np.zeros((gnregs, CHUNK))
+    mvf_lo = np.empty((3, CHUNK))
+    mvf_hi = np.empty((3, CHUNK))
+    f_start = np.empty(CHUNK)
+    work = Work(box_lo, box_hi, lo[out], hi[out], pts, regs[out], f_start, mvf_lo, mvf_hi,
+                glo, ghi, np.zeros(CHUNK, dtype=np.bool_))
+    lanes = Lanes(np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK),
+                  np.zeros(CHUNK, dtype=np.int8))
+    brackets = Brackets(np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK),
+                        np.empty(CHUNK, dtype=np.bool_), np.empty(CHUNK))
+    active = np.empty(CHUNK, dtype=np.int64)
+    cand = np.empty(CHUNK, dtype=np.int64)
+    lists = Lists(active, np.empty(CHUNK, dtype=np.int64), np.empty(CHUNK, dtype=np.int64),
+                  cand)
+    nact = _start_chunk(rays, res, s, m, lanes, active)
+    steps = 0
+    while nact > 0:
+        steps += 1
+        if steps > max_steps:
+            for j in range(nact):
+                status[s + active[j]] = STATUS_LIMIT
+            break
+        _piece_boxes(rays, s, nact, lanes, work, active)
+        run_intervals(code, consts, lo, hi, box_lo, box_hi, nact)
+        nmvf, nund = _triage(use_mvf, rays, res, s, nact, lanes, work, lists)
+        if use_mvf and nmvf > 0:
+            _midpoints(rays, s, nmvf, lanes, work, lists)
+            run_intervals(gcode, gconsts, glo, ghi, mvf_lo, mvf_hi, nmvf)
+            run_points(code, consts, regs, pts, nmvf)
+            nund = _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work, lists)
+        ncand = _halve_or_pick(eps, nund, lanes, lists)
+        if ncand > 0:
+            _points_at(rays, s, lanes.t, cand, ncand, pts)
+            run_points(code, consts, regs, pts, ncand)
+            for j in range(ncand):
+                f_start[j] = regs[out, j]
+            _points_at(rays, s, lanes.t_end, cand, ncand, pts)
+            run_points(code, consts, regs, pts, ncand)
+            nbr = _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand)
+            for _ in range(refine):
+                _secant_points(rays, s, nbr, brackets, work, cand)
+                run_points(code, consts, regs, pts, nbr)
+                _update_brackets(nbr, brackets, work, cand)
+            _report_hits(res, s, nbr, brackets, cand)
+        nact = _compact(res, s, nact, active)
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
@@ -55,235 +472,22 @@ def march(code, consts, nregs, out, gcode, gconsts, gnregs, gouts, use_mvf,
           origins, dirs, t0, t1, eps, refine, max_steps, t_hit, status, flags):
     """Find the first root of the field along each ray inside [t0, t1].
 
-    origins, dirs: (n, 3); t0, t1: (n,); eps: segment length that is tested for a
-    sign change; refine: false-position steps after a bracket is found.  Writes
-    t_hit (inf on a miss), status (HIT/MISS/LIMIT) and flags (FLAG_NAN where the
-    field was undefined somewhere on the ray).
-
-    With `use_mvf` (only for continuous fields), a piece whose plain enclosure
-    may hold 0 gets a second chance from the mean-value form along the ray,
-    F(mid) +- max|grad F . d| h/2, with the gradient bounded by the gradient tape
-    (gcode, outputs gouts).  Near a surface that bound is far tighter than the
-    plain enclosure, so rays leaving a surface (shadows) or grazing it take far
-    fewer steps.
+    code, consts, nregs, out: value tape and the register holding F; gcode, gconsts,
+    gnregs, gouts: gradient tape and the registers of ∂F/∂x, ∂F/∂y, ∂F/∂z, used with
+    `use_mvf` (only for continuous fields) by the mean-value form.  origins, dirs:
+    (n, 3); t0, t1: (n,); eps: pieces this short are tested for a sign change;
+    refine: false-position steps per bracket; max_steps: steps per chunk before the
+    rays still marching give up.  Writes t_hit (inf unless hit), status
+    (HIT/MISS/LIMIT) and flags (FLAG_NAN where the field was undefined somewhere
+    on the ray).  Chunks of CHUNK rays run in parallel.
     """
     n = origins.shape[0]
     nchunks = (n + CHUNK - 1) // CHUNK
     for ci in numba.prange(nchunks):
         s = ci * CHUNK
-        m = min(CHUNK, n - s)
-        lo = np.zeros((nregs, CHUNK))
-        hi = np.zeros((nregs, CHUNK))
-        inlo = np.empty((3, CHUNK))
-        inhi = np.empty((3, CHUNK))
-        regs = np.zeros((nregs, CHUNK))
-        pts = np.empty((3, CHUNK))
-        t = np.empty(CHUNK)
-        h = np.empty(CHUNK)
-        tb = np.empty(CHUNK)
-        ba = np.empty(CHUNK)
-        bb = np.empty(CHUNK)
-        act = np.empty(CHUNK, dtype=np.int64)
-        cand = np.empty(CHUNK, dtype=np.int64)
-        fa = np.empty(CHUNK)
-        va = np.empty(CHUNK)
-        vb = np.empty(CHUNK)
-        tmid = np.empty(CHUNK)
-        side = np.empty(CHUNK, dtype=np.bool_)
-        glo = np.zeros((gnregs, CHUNK))
-        ghi = np.zeros((gnregs, CHUNK))
-        blo = np.empty((3, CHUNK))
-        bhi = np.empty((3, CHUNK))
-        fail = np.empty(CHUNK, dtype=np.int64)
-        keep = np.empty(CHUNK, dtype=np.int64)
-        mvf_len = np.empty(CHUNK)
-        sgn = np.zeros(CHUNK, dtype=np.int8)  # side of the last proven piece, 0: none
-        freed = np.zeros(CHUNK, dtype=np.bool_)
-        nact = 0
-        for r in range(m):
-            g = s + r
-            t_hit[g] = np.inf
-            flags[g] = 0
-            if t1[g] > t0[g]:
-                status[g] = STATUS_ACTIVE
-                t[r] = t0[g]
-                h[r] = (t1[g] - t0[g]) * 0.0625
-                mvf_len[r] = (t1[g] - t0[g]) * MVF_FRACTION
-                act[nact] = r
-                nact += 1
-            else:
-                status[g] = STATUS_MISS
-        steps = 0
-        while nact > 0:
-            steps += 1
-            if steps > max_steps:
-                for j in range(nact):
-                    status[s + act[j]] = STATUS_LIMIT
-                break
-            # -- enclose F over each active ray's next piece
-            for j in range(nact):
-                r = act[j]
-                g = s + r
-                ta = t[r]
-                tbr = min(ta + h[r], t1[g])
-                tb[r] = tbr
-                for a in range(3):
-                    pa = origins[g, a] + ta * dirs[g, a]
-                    pb = origins[g, a] + tbr * dirs[g, a]
-                    inlo[a, j] = min(pa, pb)
-                    inhi[a, j] = max(pa, pb)
-            run_intervals(code, consts, lo, hi, inlo, inhi, nact)
-            ncand = 0
-            nfail = 0
-            nkeep = 0
-            for j in range(nact):
-                r = act[j]
-                g = s + r
-                fl = lo[out, j]
-                fh = hi[out, j]
-                if fl != fl:
-                    flags[g] |= FLAG_NAN
-                if fl != fl or fl > 0.0 or fh < 0.0:
-                    # proven free of surface: step over it and grow
-                    _accept(r, g, -1 if fh < 0.0 else 1, 2.0, t, tb, h, sgn, t1, t_hit,
-                            status)
-                elif use_mvf and tb[r] - t[r] <= mvf_len[r]:
-                    fail[nfail] = j  # small enough for the mean-value form to pay
-                    nfail += 1
-                else:
-                    keep[nkeep] = j
-                    nkeep += 1
-            if use_mvf and nfail > 0:
-                for q in range(nfail):
-                    j = fail[q]
-                    r = act[j]
-                    g = s + r
-                    tm = 0.5 * (t[r] + tb[r])
-                    for a in range(3):
-                        blo[a, q] = inlo[a, j]
-                        bhi[a, q] = inhi[a, j]
-                        pts[a, q] = origins[g, a] + tm * dirs[g, a]
-                run_intervals(gcode, gconsts, glo, ghi, blo, bhi, nfail)
-                run_points(code, consts, regs, pts, nfail)
-                for q in range(nfail):
-                    r = act[fail[q]]
-                    g = s + r
-                    # bound of the directional derivative over the box
-                    dl = 0.0
-                    dh = 0.0
-                    for a in range(3):
-                        da = dirs[g, a]
-                        gl = glo[gouts[a], q]
-                        gh = ghi[gouts[a], q]
-                        if da >= 0.0:
-                            dl += da * gl
-                            dh += da * gh
-                        else:
-                            dl += da * gh
-                            dh += da * gl
-                    slope = max(abs(dl), abs(dh))
-                    fm = regs[out, q]
-                    # a margin for rounding: F(mid) and the plain enclosures round
-                    # differently, and a root on a piece's end must not fall between
-                    w = 0.5 * slope * (tb[r] - t[r]) * (1.0 + 1e-6) + 1e-10
-                    freed[q] = (fm == fm and w == w and w < np.inf
-                                and (fm - w > 0.0 or fm + w < 0.0))
-                    # adapt per ray: try the form on longer pieces while it pays
-                    span = t1[g] - t0[g]
-                    if freed[q]:
-                        mvf_len[r] = min(2.0 * mvf_len[r], span)
-                    else:
-                        mvf_len[r] *= 0.5
-                    if freed[q]:
-                        _accept(r, g, -1 if fm < 0.0 else 1, 2.0, t, tb, h, sgn, t1, t_hit,
-                                status)
-            for q in range(nfail):
-                if not freed[q]:
-                    keep[nkeep] = fail[q]
-                    nkeep += 1
-            for q in range(nkeep):
-                r = act[keep[q]]
-                if tb[r] - t[r] <= eps:
-                    cand[ncand] = r
-                    ncand += 1
-                else:
-                    h[r] = (tb[r] - t[r]) * 0.5
-            # -- small pieces that may hold a surface: look for a sign change
-            if ncand > 0:
-                for j in range(ncand):
-                    r = cand[j]
-                    g = s + r
-                    for a in range(3):
-                        pts[a, j] = origins[g, a] + t[r] * dirs[g, a]
-                run_points(code, consts, regs, pts, ncand)
-                for j in range(ncand):
-                    fa[j] = regs[out, j]
-                for j in range(ncand):
-                    r = cand[j]
-                    g = s + r
-                    for a in range(3):
-                        pts[a, j] = origins[g, a] + tb[r] * dirs[g, a]
-                run_points(code, consts, regs, pts, ncand)
-                nbr = 0
-                for j in range(ncand):
-                    r = cand[j]
-                    g = s + r
-                    fb = regs[out, j]
-                    if fa[j] != fa[j] or fb != fb:
-                        flags[g] |= FLAG_NAN
-                    if _inside(fa[j]) != _inside(fb):  # NaN counts as outside
-                        ba[r] = t[r]
-                        bb[r] = tb[r]
-                        va[r] = fa[j]
-                        vb[r] = fb
-                        side[r] = _inside(fa[j])  # the ray's starting side
-                        cand[nbr] = r
-                        nbr += 1
-                    else:
-                        # touches, but does not cross: go on
-                        _accept(r, g, -1 if _inside(fb) else 1, 1.0, t, tb, h, sgn, t1,
-                                t_hit, status)
-                # refine the brackets, all lanes in step: false position with the
-                # Illinois fix (superlinear on smooth fields), bisection where a value
-                # is undefined or the secant falls outside the bracket's middle
-                for _ in range(refine):
-                    for j in range(nbr):
-                        r = cand[j]
-                        g = s + r
-                        w = bb[r] - ba[r]
-                        tm = 0.5 * (ba[r] + bb[r])
-                        if va[r] == va[r] and vb[r] == vb[r] and va[r] != vb[r]:
-                            ts = ba[r] - va[r] * w / (vb[r] - va[r])
-                            if ba[r] + 1e-3 * w < ts < bb[r] - 1e-3 * w:
-                                tm = ts
-                        tmid[r] = tm
-                        for a in range(3):
-                            pts[a, j] = origins[g, a] + tm * dirs[g, a]
-                    run_points(code, consts, regs, pts, nbr)
-                    for j in range(nbr):
-                        r = cand[j]
-                        fm = regs[out, j]
-                        if _inside(fm) == side[r]:
-                            ba[r] = tmid[r]
-                            va[r] = fm
-                            vb[r] *= 0.5  # Illinois: the kept end's weight halves
-                        else:
-                            bb[r] = tmid[r]
-                            vb[r] = fm
-                            va[r] *= 0.5
-                for j in range(nbr):
-                    r = cand[j]
-                    g = s + r
-                    t_hit[g] = ba[r]  # the last point still on the ray's starting side
-                    status[g] = STATUS_HIT
-            # -- compact
-            k = 0
-            for j in range(nact):
-                r = act[j]
-                if status[s + r] == STATUS_ACTIVE:
-                    act[k] = r
-                    k += 1
-            nact = k
+        _march_chunk(Tapes(code, consts, out, gcode, gconsts, gouts),
+                     Rays(origins, dirs, t0, t1), Results(t_hit, status, flags),
+                     nregs, gnregs, use_mvf, eps, refine, max_steps, s, min(CHUNK, n - s))
 
 
 @numba.njit(cache=True, parallel=True)
