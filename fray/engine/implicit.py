@@ -80,14 +80,10 @@ class ImplicitSurface:
             return t_hit
         o = np.ascontiguousarray(origins[sel])
         d = np.ascontiguousarray(dirs[sel])
-        th = np.empty(len(sel))
-        status = np.empty(len(sel), dtype=np.int8)
-        flags = np.empty(len(sel), dtype=np.int8)
-        tape, gt = self.value_tape, self.grad_tape
-        march(tape.code, tape.consts, tape.nregs, int(tape.outs[0]),
-              gt.code, gt.consts, gt.nregs, gt.outs, self.continuous, o, d,
-              np.ascontiguousarray(t0[sel]), np.ascontiguousarray(t1[sel]),
-              self.eps, self.REFINE, self.MAX_STEPS, th, status, flags)
+        th, status, flags = march(self.value_tape, self.grad_tape, self.continuous, o, d,
+                                  np.ascontiguousarray(t0[sel]),
+                                  np.ascontiguousarray(t1[sel]),
+                                  self.eps, self.REFINE, self.MAX_STEPS)
         t_hit[sel] = th
         if stats is not None:
             stats.add(self.name, len(sel), int(np.count_nonzero(status == STATUS_LIMIT)),

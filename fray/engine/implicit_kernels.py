@@ -83,12 +83,12 @@ Work = namedtuple("Work", "box_lo box_hi f_lo f_hi pts f_val f_start mvf_lo mvf_
 #              `_find_brackets`, its first entries are the lanes with a bracket
 Lists = namedtuple("Lists", "active mvf undecided cand")
 
-# The field's tapes and the rays' inputs and outputs, as handed to `march`.
-#   code, consts, out      value tape and the register holding F
-#   gcode, gconsts, gouts  gradient tape and the registers holding dF/dx, dF/dy, dF/dz
+# The field's tapes, the rays and the results, as `march` hands them to the kernel.
+#   code, consts, nregs, out      value tape, its register count, the register of F
+#   gcode, gconsts, gnregs, gouts gradient tape; gouts: registers of dF/dx, dF/dy, dF/dz
 #   origins, dirs (n, 3), t0, t1 (n,): rays and the segments searched
 #   t_hit, status, flags (n,): the results
-Tapes = namedtuple("Tapes", "code consts out gcode gconsts gouts")
+Tapes = namedtuple("Tapes", "code consts nregs out gcode gconsts gnregs gouts")
 Rays = namedtuple("Rays", "origins dirs t0 t1")
 Results = namedtuple("Results", "t_hit status flags")
 
@@ -407,11 +407,11 @@ def _compact(res, s, nact, active):
 
 
 @_step
-def _march_chunk(tapes, rays, res, nregs, gnregs, use_mvf, eps, refine, max_steps, s, m):
+def _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, m):
     """March rays s..s+m-1 (m <= CHUNK) to their first root, step by step; after
     max_steps steps, the rays still marching give up (LIMIT).  Every evaluation of
     the field is here, on local arrays (see `_step`)."""
-    code, consts, out, gcode, gconsts, gouts = tapes
+    code, consts, nregs, out, gcode, gconsts, gnregs, gouts = tapes
     status = res.status
     lo = np.zeros((nregs, CHUNK))  # interval registers of the value tape
     hi = np.zeros((nregs, CHUNK))
@@ -468,26 +468,32 @@ def _march_chunk(tapes, rays, res, nregs, gnregs, use_mvf, eps, refine, max_step
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def march(code, consts, nregs, out, gcode, gconsts, gnregs, gouts, use_mvf,
-          origins, dirs, t0, t1, eps, refine, max_steps, t_hit, status, flags):
-    """Find the first root of the field along each ray inside [t0, t1].
-
-    code, consts, nregs, out: value tape and the register holding F; gcode, gconsts,
-    gnregs, gouts: gradient tape and the registers of ∂F/∂x, ∂F/∂y, ∂F/∂z, used with
-    `use_mvf` (only for continuous fields) by the mean-value form.  origins, dirs:
-    (n, 3); t0, t1: (n,); eps: pieces this short are tested for a sign change;
-    refine: false-position steps per bracket; max_steps: steps per chunk before the
-    rays still marching give up.  Writes t_hit (inf unless hit), status
-    (HIT/MISS/LIMIT) and flags (FLAG_NAN where the field was undefined somewhere
-    on the ray).  Chunks of CHUNK rays run in parallel.
-    """
-    n = origins.shape[0]
+def _march(tapes, rays, res, use_mvf, eps, refine, max_steps):
+    """`march` on the arrays, chunks of CHUNK rays in parallel."""
+    n = rays.origins.shape[0]
     nchunks = (n + CHUNK - 1) // CHUNK
     for ci in numba.prange(nchunks):
         s = ci * CHUNK
-        _march_chunk(Tapes(code, consts, out, gcode, gconsts, gouts),
-                     Rays(origins, dirs, t0, t1), Results(t_hit, status, flags),
-                     nregs, gnregs, use_mvf, eps, refine, max_steps, s, min(CHUNK, n - s))
+        _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, min(CHUNK, n - s))
+
+
+def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, max_steps):
+    """Find the first root of the field along each ray inside [t0, t1].
+
+    value_tape: F; grad_tape: its gradient, whose bound gives the mean-value form if
+    `use_mvf` (only for continuous fields).  origins, dirs: (n, 3) contiguous; t0, t1:
+    (n,); eps: pieces this short are tested for a sign change; refine: false-position
+    steps per bracket; max_steps: steps per chunk of CHUNK rays before the rays still
+    marching give up.  Returns t_hit (inf unless hit), status (HIT/MISS/LIMIT) and
+    flags (FLAG_NAN where the field was undefined somewhere on the ray).
+    """
+    n = len(origins)
+    res = Results(np.empty(n), np.empty(n, dtype=np.int8), np.empty(n, dtype=np.int8))
+    tapes = Tapes(value_tape.code, value_tape.consts, value_tape.nregs,
+                  int(value_tape.outs[0]), grad_tape.code, grad_tape.consts, grad_tape.nregs,
+                  grad_tape.outs)
+    _march(tapes, Rays(origins, dirs, t0, t1), res, use_mvf, eps, refine, max_steps)
+    return res
 
 
 @numba.njit(cache=True, parallel=True)
