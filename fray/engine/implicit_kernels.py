@@ -7,9 +7,9 @@ the cheap one first: the plain interval extension of the tape over the piece's
 bounding box, then, for continuous fields on pieces short enough to pay, the
 mean-value form along the ray, F(mid) ± max|∇F·d|·h/2.  A piece no longer than
 `eps` whose end values lie on different sides holds a root, which false position
-(Illinois) pins down, with bisection where a value is undefined.  Skipped pieces
-double in length, so empty space costs a few steps, and no step can jump over a
-surface the way a mis-tuned sphere tracer can.
+(Illinois-style) pins down, with bisection where a value is undefined.  Skipped
+pieces double in length, so empty space costs a few steps, and no step can jump over
+a surface the way a mis-tuned sphere tracer can.
 
 Rays run in chunks of CHUNK lanes so the tape interpreters share each
 instruction's decoding across many rays.  `_march_chunk` is the loop; one step of
@@ -364,9 +364,11 @@ def _secant_points(rays, s, nbr, brackets, work, cand):
 
 @_step
 def _update_brackets(nbr, brackets, work, cand):
-    """False position with the Illinois rule: the end on F(t_try)'s side moves to t_try
-    and takes its value, the end that stays halves its value (here at every step),
-    which keeps the secant from pinning one end of a convex F."""
+    """False position with an Illinois-style rule: the end on F(t_try)'s side moves to
+    t_try and takes its value, the end that stays halves its value, so the secant
+    cannot pin one end of a convex F.  Halving at every step (classic Illinois halves
+    only when the same end stays twice) makes it converge linearly, the bracket about
+    halving per step (see tests/engine/test_march_steps.py)."""
     ta, tb, fa, fb, start_inside, t_try = brackets
     f_val = work.f_val
     for j in range(nbr):

@@ -1,0 +1,107 @@
+"""The marcher's steps one by one, against closed forms (roots, exact ranges, rules)."""
+
+import itertools
+
+import numpy as np
+
+from fray.engine import implicit_kernels as k
+from fray.expr.kernels import CHUNK
+
+DOTTIE = 0.7390851332151607  # cos(x) = x
+
+
+def rays_along_x(n, t1=1.0):
+    o = np.zeros((n, 3))
+    d = np.zeros((n, 3))
+    d[:, 0] = 1.0
+    return k.Rays(o, d, np.zeros(n), np.full(n, t1))
+
+
+def work():
+    a2, a1 = np.zeros((3, CHUNK)), np.zeros(CHUNK)
+    return k.Work(a2, a2.copy(), a1, a1.copy(), np.zeros((3, CHUNK)), np.zeros(CHUNK),
+                  a1.copy(), a2.copy(), a2.copy(), np.zeros((4, CHUNK)), np.zeros((4, CHUNK)),
+                  np.zeros(CHUNK, dtype=np.bool_))
+
+
+def brackets(ta, tb, fa, fb):
+    n = len(ta)
+    b = k.Brackets(np.zeros(CHUNK), np.zeros(CHUNK), np.zeros(CHUNK), np.zeros(CHUNK),
+                   np.zeros(CHUNK, dtype=np.bool_), np.zeros(CHUNK))
+    b.ta[:n], b.tb[:n], b.fa[:n], b.fb[:n] = ta, tb, fa, fb
+    b.start_inside[:n] = np.asarray(fa) <= 0.0
+    return b
+
+
+def test_secant_or_mid():
+    assert k._secant_or_mid(0.0, 1.0, -1.0, 3.0) == 0.25  # a line's root, exactly
+    assert k._secant_or_mid(0.0, 1.0, np.nan, 3.0) == 0.5  # undefined end: bisect
+    assert k._secant_or_mid(0.0, 1.0, -1e-9, 1.0) == 0.5  # secant hugs an end: bisect
+    assert k._secant_or_mid(0.0, 1.0, 2.0, 2.0) == 0.5  # flat: bisect
+
+
+def test_false_position_pins_known_roots():
+    """8 steps on [0, 1] keep a bracket, narrower than bisection's 2^-8, from either side.
+    (Halving the staying end's value at every step, not only when the same end stays
+    twice as in classic Illinois, makes the steps converge linearly: the bracket
+    shrinks about 2x per step here, 1 -> 1.5e-3 for cos x = x.)"""
+    fields = [lambda x: np.cos(x) - x, lambda x: np.exp(x) - 2.0]
+    roots = [DOTTIE, np.log(2.0)]
+    n = len(fields)
+    rays = rays_along_x(n)
+    br = brackets(np.zeros(n), np.ones(n), [f(0.0) for f in fields], [f(1.0) for f in fields])
+    w = work()
+    cand = np.arange(CHUNK, dtype=np.int64)
+    for _ in range(8):
+        k._secant_points(rays, 0, n, br, w, cand)
+        w.f_val[:n] = [f(x) for f, x in zip(fields, w.pts[0, :n], strict=True)]
+        k._update_brackets(n, br, w, cand)
+    for j, (f, root) in enumerate(zip(fields, roots, strict=True)):
+        assert br.ta[j] <= root <= br.tb[j]  # still a bracket
+        assert (f(br.ta[j]) <= 0.0) == br.start_inside[j]  # ta on the starting side
+        assert br.tb[j] - br.ta[j] < 2.0**-8
+
+
+def test_slope_bound_is_the_exact_range_of_the_directional_derivative():
+    """For a box of gradients, max |g . d| sits on a corner: enumerate the 8 corners."""
+    rng = np.random.default_rng(3)
+    gouts = np.array([2, 0, 1], dtype=np.int32)
+    for _ in range(50):
+        d = rng.normal(size=(1, 3))
+        lo = rng.normal(size=(4, 1))
+        hi = lo + rng.uniform(0, 2, size=(4, 1))
+        got = k._slope_bound(d, lo, hi, gouts, 0, 0)
+        box = [(lo[gouts[a], 0], hi[gouts[a], 0]) for a in range(3)]
+        best = max(abs(float(np.dot(d[0], c))) for c in itertools.product(*box))
+        assert abs(got - best) <= 1e-12 * (1 + best)
+
+
+def test_accept_steps_on_or_reports_a_flip_between_proven_pieces():
+    t, t_end, h = np.array([0.2, 0.2, 0.9]), np.array([0.4, 0.4, 1.0]), np.full(3, 0.2)
+    side = np.array([1, -1, 1], dtype=np.int8)
+    t1 = np.ones(3)
+    t_hit, status = np.full(3, np.inf), np.zeros(3, dtype=np.int8)
+    for r in range(3):
+        k._accept(t, t_end, h, side, t1, t_hit, status, r, r, 1, 2.0)
+    # same side: steps on, h doubles; other side: the crossing is at the piece's start;
+    # reaching t1: a miss
+    assert t[0] == 0.4 and h[0] == 0.4 and status[0] == k.STATUS_ACTIVE
+    assert t_hit[1] == 0.2 and status[1] == k.STATUS_HIT
+    assert t[2] == 1.0 and status[2] == k.STATUS_MISS
+
+
+def test_piece_boxes_hold_the_piece():
+    rng = np.random.default_rng(4)
+    n = 20
+    d = rng.normal(size=(n, 3))
+    rays = k.Rays(rng.normal(size=(n, 3)), d, np.zeros(n), np.full(n, 2.0))
+    lanes = k.Lanes(rng.uniform(0, 1.5, CHUNK), rng.uniform(0, 1, CHUNK), np.zeros(CHUNK),
+                    np.zeros(CHUNK), np.zeros(CHUNK, dtype=np.int8))
+    w = work()
+    active = np.arange(CHUNK, dtype=np.int64)
+    k._piece_boxes(rays, 0, n, lanes, w, active)
+    assert np.array_equal(lanes.t_end[:n], np.minimum(lanes.t[:n] + lanes.h[:n], 2.0))
+    for tau in np.linspace(0, 1, 7):
+        tt = lanes.t[:n] + tau * (lanes.t_end[:n] - lanes.t[:n])
+        p = (rays.origins + tt[:, None] * d).T
+        assert np.all(w.box_lo[:, :n] <= p + 1e-12) and np.all(p <= w.box_hi[:, :n] + 1e-12)
