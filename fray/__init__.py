@@ -61,16 +61,16 @@ from .scene.scene import Scene, Sky  # noqa: E402
 
 
 def __getattr__(name):
-    """`fray.fields` and `fray.geometry` after a bare `import fray`, loaded on first use so
-    that a render that needs neither does not pay for importing them."""
-    if name in ("fields", "geometry"):
+    """`fray.fields`, `fray.geometry` and `fray.shapes` after a bare `import fray`, loaded
+    on first use so that a render that needs none does not pay for importing them."""
+    if name in ("fields", "geometry", "shapes"):
         import importlib
 
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'fray' has no attribute {name!r}")
 
 __all__ = [
-    "__version__", "fields", "geometry", "render", "RenderInterrupted", "Image", "Scene",
+    "__version__", "fields", "geometry", "shapes", "render", "RenderInterrupted", "Image", "Scene",
     "Sky", "Camera",
     "look_at", "Mesh", "Object", "Group", "obj", "group", "implicit",
     "point_light", "directional_light", "sphere_light", "rect_light",

@@ -1,5 +1,10 @@
-"""Scene -> render-ready data: world-space meshes in one Embree scene, traced implicit
-surfaces, and per-object material and light tables for the numba shading kernels."""
+"""Scene -> render-ready data: world-space meshes in one Embree geometry, exact shapes in
+one quadric BVH, traced implicit surfaces, and per-object material and light tables for
+the numba shading kernels.
+
+The group tree is walked once, iteratively (`flatten.walk`); each leaf costs a few list
+appends. Errors name the leaf's path in the tree (``fern[2][0][1]: cone radius is NaN``).
+"""
 
 from __future__ import annotations
 
@@ -12,10 +17,14 @@ from ..expr.node import substitute
 from ..expr.trace import X, Y, Z
 from ..geometry.mesh import Mesh
 from ..scene.lights import DirectionalLight, PointLight, RectLight, SphereLight
-from ..scene.objects import Group, Implicit, Object
+from ..scene.objects import Implicit, Object
 from ..scene.transform import transform_box
+from ..shapes import ANALYTIC
 from . import layout as L
+from . import quadric_layout as ql
+from .bvh import QuadricAccelerator
 from .embree import MeshAccelerator
+from .flatten import Quadrics, leaf_path, walk
 from .implicit import ImplicitSurface
 
 __all__ = ["BuiltScene", "build"]
@@ -29,17 +38,53 @@ class BuiltScene:
     implicit_objects: np.ndarray  # implicit index -> object id
     materials: np.ndarray  # (n_objects, MATERIAL_WIDTH): columns in layout.MAT_*
     lights: np.ndarray  # (n_lights, LIGHT_WIDTH): columns in layout.LIGHT_*
-    names: list
+    names: object  # names[object id] -> str (its name, or "object <id>")
     scale: float  # size of the scene, for epsilons
+    quadrics: QuadricAccelerator | None = None
+    quadric_objects: np.ndarray | None = None  # quadric row -> object id
 
 
-def _flatten(items, parent_m, parent_mat, out):
-    for it in items:
-        m = parent_m @ it.transform
-        if isinstance(it, Group):
-            _flatten(it.children, m, it.material or parent_mat, out)
-        else:
-            out.append((it, m))
+class _Names:
+    """Object names without a string per unnamed object."""
+
+    def __init__(self, n: int, named: dict) -> None:
+        self._n, self._named = n, named
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __getitem__(self, i: int) -> str:
+        if not -self._n <= i < self._n:
+            raise IndexError(i)
+        i %= self._n
+        return self._named.get(i, f"object {i}")
+
+
+# Bytes per exact shape while building (rows, leaf-order copy, boxes, BVH nodes, the
+# flattening lists and the per-object material row), measured on the galaxy; and the
+# share of free memory a build may take.
+_BYTES_PER_QUADRIC = 1100
+_MEMORY_SHARE = 0.8
+
+
+def _free_memory() -> int | None:
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def _check_memory(n_quadrics: int) -> None:
+    """Refuse a scene that would not fit, before the accelerators are built."""
+    need = n_quadrics * _BYTES_PER_QUADRIC
+    free = _free_memory()
+    if free is not None and need > _MEMORY_SHARE * free:
+        raise MemoryError(f"scene too large: {n_quadrics:,} shapes need about "
+                          f"{need / 2**30:.1f} GiB to build, {free / 2**30:.1f} GiB is free")
 
 
 def _world_implicit(shape: Implicit, m, name):
@@ -109,34 +154,65 @@ def _light_row(li):
     return row
 
 
+def _world(mesh, m):
+    return mesh if m is None or np.allclose(m, np.eye(4)) else mesh.transformed(m)
+
+
 def build(scene, threads=None) -> BuiltScene:
-    flat = []
-    _flatten(scene.objects, np.eye(4), None, flat)
-    meshes, mesh_ids, implicits, imp_ids, mats, names = [], [], [], [], [], []
-    for oid, (o, m) in enumerate(flat):
-        name = o.name or f"object {oid}"
-        names.append(name)
-        mats.append(_material_row(o.material))
+    objects = tuple(scene.objects)
+    meshes, mesh_ids, implicits, imp_ids = [], [], [], []
+    mat_of, mat_list, mat_idx, named = {}, [], [], {}
+    quads = Quadrics()
+    add_quadric = quads.add
+    oid = -1
+    for oid, (o, m, stack) in enumerate(walk(objects)):  # noqa: B007 (oid counts leaves)
+        if not isinstance(o, Object):
+            raise TypeError(f"{leaf_path(objects, oid)}: a scene holds objects and groups, "
+                            f"got {type(o).__name__}")
+        mt = o.material
+        k = mat_of.get(id(mt))
+        if k is None:
+            k = mat_of[id(mt)] = len(mat_list)
+            mat_list.append(mt)
+        mat_idx.append(k)
+        if o.name is not None:
+            named[oid] = o.name
         shape = o.shape
+        if isinstance(shape, ANALYTIC):
+            add_quadric(shape, m, oid)
+            continue
+        label = o.name or leaf_path(objects, oid)
         if isinstance(shape, Mesh):
-            meshes.append(shape.transformed(m) if not np.allclose(m, np.eye(4)) else shape)
+            meshes.append(_world(shape, m))
             mesh_ids.append(oid)
         elif hasattr(shape, "closed") and hasattr(shape, "s_range"):  # a parametric Surface
-            mesh = _tessellate(o)
-            meshes.append(mesh.transformed(m) if not np.allclose(m, np.eye(4)) else mesh)
+            meshes.append(_world(_tessellate(o), m))
             mesh_ids.append(oid)
         elif isinstance(shape, Implicit) or callable(shape):
             imp = shape if isinstance(shape, Implicit) else Implicit(shape)
             try:
-                implicits.append(_world_implicit(imp, m, name))
+                implicits.append(_world_implicit(imp, np.eye(4) if m is None else m, label))
             except (TypeError, ValueError) as e:
-                raise type(e)(f"{name}: {e}") from None
+                raise type(e)(f"{label}: {e}") from None
             imp_ids.append(oid)
         else:
-            raise TypeError(f"{name}: cannot render a {type(shape).__name__}; expected a Mesh, "
-                            "a parametric Surface or an implicit field")
+            raise TypeError(f"{label}: cannot render a {type(shape).__name__}; expected a Mesh, "
+                            "a parametric Surface, a fray.shapes shape or an implicit field")
+    n_obj = oid + 1
+    _check_memory(len(quads))
+    try:
+        rows, xforms, q_ids = quads.rows()
+    except ValueError as e:
+        msg = str(e)
+        if msg.startswith("object "):
+            head, _, rest = msg.partition(": ")
+            msg = f"{leaf_path(objects, int(head.split()[1]))}: {rest}"
+        raise ValueError(msg) from None
     acc = MeshAccelerator(meshes, threads=threads)
+    qacc = QuadricAccelerator(rows, xforms, map=acc.map) if len(rows) else None
     boxes = [acc.bounds] if meshes else []
+    if qacc is not None and (rows[:, ql.KIND] != ql.PLANE).any():
+        boxes.append(qacc.bounds)
     boxes += [(s.lo, s.hi) for s in implicits]
     if boxes:
         lo = np.min([b[0] for b in boxes], axis=0)
@@ -145,7 +221,9 @@ def build(scene, threads=None) -> BuiltScene:
     else:
         scale = 1.0
     lights = np.array([_light_row(li) for li in scene.lights]).reshape(-1, L.LIGHT_WIDTH)
+    rows_of = np.array([_material_row(mt) for mt in mat_list]).reshape(-1, L.MATERIAL_WIDTH)
+    mats = np.take(rows_of, np.array(mat_idx, dtype=np.int64), axis=0)
     return BuiltScene(acc, np.array(mesh_ids, dtype=np.int32), implicits,
-                      np.array(imp_ids, dtype=np.int32),
-                      np.array(mats, dtype=np.float64).reshape(-1, L.MATERIAL_WIDTH),
-                      lights, names, scale)
+                      np.array(imp_ids, dtype=np.int32), mats, lights,
+                      _Names(n_obj, named), scale, qacc, q_ids)
+

@@ -147,10 +147,11 @@ class MeshAccelerator:
         if meshes:
             scene = rtcore_scene.EmbreeScene()
             local = (vertices - self._center).astype(np.float32)
-            self._geometries = [
-                TriangleMesh(scene, np.ascontiguousarray(local[o : o + m.n_vertices]), m.faces)
-                for m, o in zip(meshes, v_off, strict=True)
-            ]
+            # One geometry for all meshes (10,000 meshes would otherwise be 10,000
+            # geometries to commit); a hit's mesh comes back from its primitive id
+            # (`_split_ids`). Faces are global indices into the one vertex array.
+            self._geometries = [TriangleMesh(scene, np.ascontiguousarray(local),
+                                             self._faces.astype(np.int32))]
             # Commit now (Embree commits at the first run), not racily in worker threads.
             scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
             self._scene = scene
@@ -321,7 +322,8 @@ class MeshAccelerator:
         def work(a: int, b: int) -> None:
             o32, d32, t32 = chunk(a, b)
             r = scene.run(o32, d32, dists=t32, output=1)
-            store_hits_kernel(r["geomID"], r["primID"], r["tfar"], r["u"], r["v"], a,
+            g, p = self._split_ids(r["geomID"], r["primID"])
+            store_hits_kernel(g, p, r["tfar"], r["u"], r["v"], a,
                                geom, prim, t, u, v)
             if surface is not None:
                 surface_kernel(geom, prim, u, v, o, d, self._vdata, self._faces,
@@ -329,6 +331,14 @@ class MeshAccelerator:
 
         self.map(work, n)
         return MeshHits(t, geom, prim, u, v)
+
+    def _split_ids(self, geom_id, prim_id):
+        """Embree's (geomID, primID) of the one geometry -> (mesh index, face within it)."""
+        hit = geom_id >= 0
+        g = np.where(hit, np.searchsorted(self._face_offset, prim_id, side="right") - 1, -1)
+        g = g.astype(np.int32)
+        p = np.where(hit, prim_id - self._face_offset[np.maximum(g, 0)], -1).astype(np.int32)
+        return g, p
 
     def occluded(self, origins, directions, tmax=np.inf, rows=None) -> np.ndarray:
         """True where something lies on the ray within (0, tmax] (any hit, not the closest).

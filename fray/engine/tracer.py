@@ -1,8 +1,8 @@
 """Closest-hit and shadow queries over everything in a built scene.
 
-Embree answers for all meshes first; each implicit surface is then marched only
-up to the nearest hit found so far, so the nearer surface wins and implicit
-objects behind a mesh cost nothing.
+Exact shapes (the quadric BVH) answer first; Embree then traces the meshes only up to
+the nearest quadric hit; each implicit surface is marched only up to the nearest hit
+found so far, so the nearer surface wins and objects behind it cost little.
 """
 
 from __future__ import annotations
@@ -61,14 +61,47 @@ def _nearer_implicits(scene: BuiltScene, origins, dirs, tmax, t, obj, offset, st
     return won
 
 
+# Quadric kernels skip roots within 1e-9 of (size + distance) of a ray's origin, so a
+# ray leaving a quadric needs no offset of its own; this scale-relative one only keeps
+# the next origin off the surface for the mesh and implicit queries.
+_QUADRIC_OFFSET = 1e-9
+
+
+def _quadrics_first(scene: BuiltScene, origins, dirs, tmax):
+    """(t, prim, normal) of the exact shapes, and the tmax left for the other queries."""
+    if scene.quadrics is None:
+        return None, tmax
+    tq, prim, nq = scene.quadrics.intersect(origins, dirs, tmax)
+    return (tq, prim, nq), np.minimum(tmax, tq)
+
+
+def _take_quadrics(scene: BuiltScene, q, origins, dirs, t, obj, offset):
+    """Where a quadric is nearer than the mesh hit, it wins: t, obj, offset in place.
+    Returns the mask of those rays and their positions."""
+    tq, prim, _ = q
+    won = (prim >= 0) & ~(t <= tq)
+    t[won] = tq[won]
+    obj[won] = scene.quadric_objects[prim[won]]
+    p = origins[won] + tq[won, None] * dirs[won]
+    offset[won] = _QUADRIC_OFFSET * (np.abs(p).max(axis=1, initial=0.0) + scene.scale)
+    return won, p
+
+
 def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                 stats: TraceStats | None = None) -> Hits:
     n = len(origins)
     acc = scene.accelerator
+    q, tmax_mesh = _quadrics_first(scene, origins, dirs, tmax)
     # t: float64 distance, inf on a miss
-    mh, position, normal, geo, uv, t = acc.intersect_surface(origins, dirs, tmax)
+    mh, position, normal, geo, uv, t = acc.intersect_surface(origins, dirs, tmax_mesh)
     obj = _object_of_geom(scene)[mh.geom]
     offset = np.full(n, acc.epsilon)
+    if q is not None:
+        won, p = _take_quadrics(scene, q, origins, dirs, t, obj, offset)
+        position[won] = p
+        normal[won] = q[2][won]
+        geo[won] = q[2][won]
+        uv[won] = 0.0
     for surf, better in _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats):
         p = origins[better] + t[better, None] * dirs[better]
         nrm = surf.normals(p, -dirs[better])
@@ -83,10 +116,13 @@ def _nearest(scene: BuiltScene, origins, dirs, tmax, stats):
     """(t, obj, offset) of the closest hits: `closest_hit` without the surface data that
     shadow rays never use (positions, normals, uv)."""
     acc = scene.accelerator
-    mh = acc.intersect(origins, dirs, tmax)
+    q, tmax_mesh = _quadrics_first(scene, origins, dirs, tmax)
+    mh = acc.intersect(origins, dirs, tmax_mesh)
     t = acc.distances(mh, origins, dirs)
     obj = _object_of_geom(scene)[mh.geom]
     offset = np.full(len(origins), acc.epsilon)
+    if q is not None:
+        _take_quadrics(scene, q, origins, dirs, t, obj, offset)
     _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats)
     return t, obj, offset
 
@@ -99,8 +135,11 @@ def shadow_transmittance(scene: BuiltScene, origins, dirs, tmax, stats=None, lay
     todo = np.nonzero(tmax > 0)[0]
     mats = scene.materials
     if not scene.implicits and not np.any(mats[:, MAT_TRANSMISSION] > 0):
-        # Only opaque meshes: visibility is Embree's any-hit query, 0 or 1.
+        # Only opaque surfaces: visibility is an any-hit query, 0 or 1; quadrics first,
+        # then Embree for the rays still free.
         result = np.zeros((n, 3))
+        if len(todo) and scene.quadrics is not None:
+            todo = todo[~scene.quadrics.occluded(origins[todo], dirs[todo], tmax[todo])]
         if len(todo):
             blocked = scene.accelerator.occluded(origins, dirs, tmax, rows=todo)
             result[todo[~blocked]] = 1.0

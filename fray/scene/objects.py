@@ -1,9 +1,9 @@
 """Scene objects: a shape with a material and a transform, and nested groups of them.
 
-A shape is a `Mesh`, a parametric `Surface` (tessellated at build time), or an
-implicit field (any function of x, y, z, negative inside; `implicit()` attaches
-a box).  Groups let recursive Python functions return nested unions, like the
-paper's fern and tree macros.
+A shape is a `Mesh`, a parametric `Surface` (tessellated at build time), an exact
+analytic shape of `fray.shapes`, or an implicit field (any function of x, y, z,
+negative inside; `implicit()` attaches a box).  Groups let recursive Python functions
+return nested unions, like the paper's fern and tree macros.
 """
 
 from __future__ import annotations
@@ -16,6 +16,8 @@ from .materials import Material
 from .transform import check_box, rotation, scaling, translation
 
 __all__ = ["Object", "Group", "Implicit", "implicit", "obj", "group"]
+
+_DEFAULT = Material()  # one shared default, so a million plain objects share one row
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,12 +40,17 @@ def implicit(field, bounds=None, name=None) -> Implicit:
 
 
 class _Transformable:
-    """translate / rotate / scale, each applied after the transforms already there."""
+    """translate / rotate / scale, each applied after the transforms already there.
 
-    transform: np.ndarray
+    ``transform`` is None for the identity (most objects of a large scene), so making an
+    object costs no NumPy call; the flattener skips identity transforms too."""
+
+    __slots__ = ()
+    transform: np.ndarray | None
 
     def transformed(self, m):
-        return replace(self, transform=np.asarray(m, dtype=np.float64) @ self.transform)
+        m = np.asarray(m, dtype=np.float64)
+        return replace(self, transform=m if self.transform is None else m @ self.transform)
 
     def translate(self, v):
         return self.transformed(translation(v))
@@ -55,28 +62,29 @@ class _Transformable:
         return self.transformed(scaling(s))
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class Object(_Transformable):
     shape: object
     material: Material = field(default_factory=Material)
-    transform: np.ndarray = field(default_factory=lambda: np.eye(4))
+    transform: np.ndarray | None = None
     name: str | None = None
     resolution: tuple | None = None  # tessellation of a parametric surface
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class Group(_Transformable):
     children: tuple
-    transform: np.ndarray = field(default_factory=lambda: np.eye(4))
+    transform: np.ndarray | None = None
     material: Material | None = None  # given to children that have none of their own
     name: str | None = None
 
 
 def obj(shape, material=None, name=None, resolution=None) -> Object:
-    """An object from a Mesh, a parametric Surface, an implicit field or `implicit(...)`."""
+    """An object from a Mesh, a parametric Surface, an implicit field, `implicit(...)` or an
+    analytic shape of `fray.shapes` (exact sphere, cone, cylinder, disc, box, plane)."""
     if material is not None and not isinstance(material, Material):
         raise TypeError(f"material must be a fray Material, got {type(material).__name__}")
-    return Object(shape, material if material is not None else Material(), np.eye(4), name,
+    return Object(shape, material if material is not None else _DEFAULT, None, name,
                   resolution)
 
 
@@ -91,4 +99,4 @@ def group(*children, material=None, name=None) -> Group:
     for c in flat:
         if not isinstance(c, Object | Group):
             raise TypeError(f"a group holds objects and groups, got {type(c).__name__}")
-    return Group(tuple(flat), np.eye(4), material, name)
+    return Group(tuple(flat), None, material, name)
