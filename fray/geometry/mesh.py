@@ -14,6 +14,18 @@ import numpy as np
 
 __all__ = ["Mesh"]
 
+# The slots a lazy sum (`Mesh.__add__`) fills in on first use.
+_LAZY = ("_vertices", "_faces", "_normals", "_uv", "_name")
+
+
+def _is_forced(m) -> bool:
+    try:
+        object.__getattribute__(m, "_vertices")
+        return True
+    except AttributeError:
+        return False
+
+
 # Vertices that no face touches (or whose faces are all degenerate) get this normal.
 _FALLBACK_NORMAL = np.array([0.0, 1.0, 0.0])
 
@@ -33,7 +45,8 @@ class Mesh:
     area-weighted `vertex_normals`.
     """
 
-    __slots__ = ("_vertices", "_faces", "_normals", "_uv", "_name", "_vertex_normals")
+    __slots__ = ("_vertices", "_faces", "_normals", "_uv", "_name", "_vertex_normals",
+                 "_parts", "_n_parts")
 
     def __init__(
         self,
@@ -277,9 +290,32 @@ class Mesh:
         return Mesh(vertices, faces, normals, uv, name)
 
     def __add__(self, other: Mesh) -> Mesh:
+        """A lazy sum: the parts are concatenated once, when the sum's arrays are first
+        read, so ``a + b + c + ...`` and ``sum(meshes)`` cost linear time, not quadratic.
+        A sum extends its parent's list of parts in place when nobody else has (the
+        list is shared, each sum remembers how many parts are its own)."""
         if not isinstance(other, Mesh):
             return NotImplemented
-        return Mesh.concat(self, other)
+        parts = getattr(self, "_parts", None) if not _is_forced(self) else None
+        if parts is not None and len(parts) == self._n_parts:
+            parts.append(other)
+        else:
+            parts = [self, other] if parts is None else parts[:self._n_parts] + [other]
+        lazy = object.__new__(Mesh)
+        object.__setattr__(lazy, "_parts", parts)
+        object.__setattr__(lazy, "_n_parts", len(parts))
+        object.__setattr__(lazy, "_vertex_normals", None)
+        return lazy
+
+    def __getattr__(self, key):
+        """The arrays of a lazy sum, concatenated on first use (slots left unset until
+        then land here)."""
+        if key not in _LAZY or _is_forced(self) or not hasattr(self, "_n_parts"):
+            raise AttributeError(key)
+        whole = Mesh.concat(self._parts[:self._n_parts])
+        for k in _LAZY:
+            object.__setattr__(self, k, object.__getattribute__(whole, k))
+        return object.__getattribute__(self, key)
 
     def __radd__(self, other):
         # `sum(meshes)` starts from 0.

@@ -228,3 +228,20 @@ def test_concat_errors():
         Mesh.concat(tetra(), "not a mesh")
     with pytest.raises(TypeError):
         tetra() + 1
+
+
+def test_sum_of_many_meshes_is_lazy_and_linear():
+    import time
+
+    from fray.geometry import primitives
+
+    boxes = [primitives.box((i, 0, 0), (i + 0.5, 0.5, 0.5)) for i in range(3000)]
+    start = time.perf_counter()
+    total = sum(boxes)
+    assert total.n_faces == 12 * len(boxes)
+    assert time.perf_counter() - start < 3.0  # quadratic copying took minutes
+    np.testing.assert_array_equal(total.vertices, Mesh.concat(boxes).vertices)
+    a = boxes[0] + boxes[1]
+    b, c = a + boxes[2], a + boxes[3]  # two sums sharing a parent stay apart
+    np.testing.assert_array_equal(c.vertices, Mesh.concat(boxes[0], boxes[1], boxes[3]).vertices)
+    assert (b.n_faces, c.n_faces, a.n_faces) == (36, 36, 24)

@@ -1,0 +1,113 @@
+"""Scenes of many objects: fern depth 6-11 and galaxy 10k-1M, against POV-Ray 3.7.
+
+    .venv/bin/python bench/scaling.py [--runs 3] [--quick]
+
+Per case, one subprocess times the stages (scene(), build(), then render of that built
+scene = trace; 640x480 1 spp, 2 threads; the first build also loads the cached kernels);
+then whole processes (`fray render` and, for the fern, `povray +WT2 -A -D` on
+bench/pov/fern.pov, the same macro and camera) run alternately `--runs` times: medians
+of wall time and of peak memory (getrusage of each child).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+FRAY = str(Path(sys.executable).with_name("fray"))
+POV = ROOT / "bench" / "pov" / "fern.pov"
+W, H, THREADS = 640, 480, 2
+CASES = [("fern", "depth", d) for d in (6, 8, 10, 11)] + \
+        [("galaxy", "count", n) for n in (10_000, 100_000, 1_000_000)]
+
+STAGES = """
+import json, resource, sys, time
+sys.path.insert(0, {scenes!r})
+import fray
+from fray.engine.build import build
+mod = __import__({name!r})
+t0 = time.perf_counter(); sc = mod.scene(**{{{key!r}: {value!r}}}); t1 = time.perf_counter()
+b = build(sc, threads={threads}); t2 = time.perf_counter()
+n = len(b.names)
+import fray.engine.renderer as R
+R.build = lambda scene, threads=None: b  # render the scene just built: trace time only
+fray.render(sc, {w}, {h}, threads={threads}); t3 = time.perf_counter()
+print(json.dumps({{"scene": t1 - t0, "build": t2 - t1, "trace": t3 - t2,
+                  "objects": n,
+                  "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}}))
+"""
+
+
+def _run(cmd, cwd=None, env=None):
+    """(wall seconds, peak bytes, stdout) of one child process."""
+    t = time.perf_counter()
+    p = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.PIPE,
+                         stderr=subprocess.DEVNULL, text=True)
+    out = p.stdout.read()
+    _, status, usage = os.wait4(p.pid, 0)
+    p.returncode = os.waitstatus_to_exitcode(status)
+    wall = time.perf_counter() - t
+    if p.returncode != 0:
+        raise RuntimeError(f"{cmd[:3]} exited {p.returncode}")
+    return wall, usage.ru_maxrss * 1024, out
+
+
+def _stages(name, key, value):
+    code = STAGES.format(scenes=str(ROOT / "scenes"), name=name, key=key, value=value,
+                         threads=THREADS, w=W, h=H)
+    return json.loads(_run([sys.executable, "-c", code])[2].strip().splitlines()[-1])
+
+
+def _fray(name, key, value, out):
+    return _run([FRAY, "render", name, "--set", f"{key}={value}", "-W", str(W), "-H", str(H),
+                 "--spp", "1", "--threads", str(THREADS), "--quiet", "-o", out], cwd=ROOT)
+
+
+def _povray(depth, tmp):
+    return _run(["povray", f"+I{POV}", f"+O{tmp}/pov.png", f"+WT{THREADS}", "-A", "-D",
+                 f"+W{W}", f"+H{H}", f"Declare=Depth={depth}"], cwd=tmp)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="skip fern 11 and galaxy 1M")
+    args = ap.parse_args()
+    pov = shutil.which("povray")
+    cases = [c for c in CASES if not (args.quick and c[2] in (11, 1_000_000))]
+    print("| scene | objects | scene() s | build s | trace s | fray whole s | fray peak MiB"
+          " | POV-Ray whole s | POV-Ray peak MiB | fray / POV-Ray | build us/object"
+          " | peak KiB/object |")
+    print("| --- " * 12 + "|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, key, value in cases:
+            st = _stages(name, key, value)
+            fw, fm, pw, pm = [], [], [], []
+            for _ in range(args.runs):
+                w, m, _ = _fray(name, key, value, f"{tmp}/fray.exr")
+                fw.append(w)
+                fm.append(m)
+                if pov and name == "fern":
+                    w, m, _ = _povray(value, tmp)
+                    pw.append(w)
+                    pm.append(m)
+            med = statistics.median
+            n = st["objects"]
+            pov_cols = (f"{med(pw):.2f} | {med(pm) / 2**20:.0f} | {med(fw) / med(pw):.2f}"
+                        if pw else "- | - | -")
+            print(f"| {name} {key}={value} | {n:,} | {st['scene']:.2f} | {st['build']:.2f} | "
+                  f"{st['trace']:.2f} | {med(fw):.2f} | {med(fm) / 2**20:.0f} | {pov_cols} | "
+                  f"{1e6 * st['build'] / n:.1f} | {med(fm) / 1024 / n:.2f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
