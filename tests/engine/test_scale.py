@@ -120,3 +120,27 @@ def test_merged_meshes_keep_their_object_ids():
     h = closest_hit(b, o, np.array([0.0, 0.0, -1.0]) + 0 * o)
     assert h.obj.tolist() == [1, 2, 3, 0, -1]
     np.testing.assert_allclose(h.t[:3], 4.7, rtol=1e-9)
+
+
+def test_too_large_a_scene_is_refused_before_the_build(monkeypatch):
+    from fray.engine import build as build_module
+
+    monkeypatch.setattr(build_module, "_free_memory", lambda: 1000)
+    with pytest.raises(MemoryError, match=r"scene too large: 2 shapes need about .* GiB"):
+        build(_scene(fray.obj(sphere((0, 0, 0), 1.0)), fray.obj(sphere((3, 0, 0), 1.0))))
+
+
+def test_shadows_through_quadrics_opaque_and_transparent():
+    from fray.engine.tracer import shadow_transmittance
+
+    tinted = fray.Material(color=(1.0, 0.5, 0.25), diffuse=0.0, transmission=0.8)
+    o = np.array([[0.0, 0.0, 5.0], [3.0, 0.0, 5.0], [6.0, 0.0, 5.0]])
+    d = np.array([0.0, 0.0, -1.0]) + 0 * o
+    b = build(_scene(fray.obj(sphere((0, 0, 0), 1.0), tinted),
+                     fray.obj(sphere((3, 0, 0), 1.0))))
+    vis = shadow_transmittance(b, o, d, np.full(3, 10.0))
+    np.testing.assert_allclose(vis, [[(0.8 * c) ** 2 for c in (1.0, 0.5, 0.25)], [0, 0, 0],
+                                     [1, 1, 1]], atol=1e-12)
+    b = build(_scene(fray.obj(sphere((3, 0, 0), 1.0))))  # opaque only: the any-hit path
+    np.testing.assert_array_equal(shadow_transmittance(b, o, d, np.full(3, 10.0)),
+                                  [[1, 1, 1], [0, 0, 0], [1, 1, 1]])
