@@ -194,9 +194,10 @@ BODY_CASES = [
      "bad.py"),
     ("return fray.Scene(camera=fray.look_at((0, 0, 5)), objects=[fray.Group((1, 2))])",
      "bad.py"),
-    ("import functools; from fray.geometry.primitives import sphere; "
-     "return fray.Scene(camera=fray.look_at((0, 0, 5)), objects=[functools.reduce("
-     "fray.group, [fray.obj(sphere()) for _ in range(1200)])])", "bad.py"),
+    # (a 1200-deep chain of groups renders now: the flattening is iterative)
+    ("from fray.geometry.primitives import sphere; g = fray.group(fray.obj(sphere())); "
+     "object.__setattr__(g, 'children', (g,)); "
+     "return fray.Scene(camera=fray.look_at((0, 0, 5)), objects=[g])", "group contains itself"),
 ]
 
 

@@ -24,7 +24,7 @@ from . import layout as L
 from . import quadric_layout as ql
 from .bvh import QuadricAccelerator
 from .embree import MeshAccelerator
-from .flatten import Quadrics, leaf_path, walk
+from .flatten import Quadrics, leaf_path, path, walk
 from .implicit import ImplicitSurface
 
 __all__ = ["BuiltScene", "build"]
@@ -167,7 +167,7 @@ def build(scene, threads=None) -> BuiltScene:
     oid = -1
     for oid, (o, m, stack) in enumerate(walk(objects)):  # noqa: B007 (oid counts leaves)
         if not isinstance(o, Object):
-            raise TypeError(f"{leaf_path(objects, oid)}: a scene holds objects and groups, "
+            raise TypeError(f"{path(objects, stack)}: a scene holds objects and groups, "
                             f"got {type(o).__name__}")
         mt = o.material
         k = mat_of.get(id(mt))
@@ -181,7 +181,7 @@ def build(scene, threads=None) -> BuiltScene:
         if isinstance(shape, ANALYTIC):
             add_quadric(shape, m, oid)
             continue
-        label = o.name or leaf_path(objects, oid)
+        label = o.name or path(objects, stack)
         if isinstance(shape, Mesh):
             meshes.append(_world(shape, m))
             mesh_ids.append(oid)
