@@ -67,7 +67,7 @@ def leaf_path(objects, k: int) -> str:
     return f"object {k}"
 
 
-# Floats per shape in the collection lists, and the checks on them (kind, what, test).
+# Floats per shape in the collection lists.
 _WIDTH = {Sphere: 4, Cone: 9, Disc: 8, Box: 6, Plane: 4}
 
 

@@ -144,3 +144,23 @@ def test_shadows_through_quadrics_opaque_and_transparent():
     b = build(_scene(fray.obj(sphere((3, 0, 0), 1.0))))  # opaque only: the any-hit path
     np.testing.assert_array_equal(shadow_transmittance(b, o, d, np.full(3, 10.0)),
                                   [[1, 1, 1], [0, 0, 0], [1, 1, 1]])
+
+
+def test_transforms_fold_into_plane_disc_and_box_parameters():
+    from fray.shapes import box, disc, plane
+
+    cases = [  # (object, ray origin, direction, expected t or inf)
+        (fray.obj(plane((0, 1, 0), 0.0)).rotate((0, 0, 1), 90).translate((2, 0, 0)),
+         (5, 0, 0), (-1, 0, 0), 3.0),
+        (fray.obj(box((0, 0, 0), (1, 1, 1))).scale(2).translate((1, 0, 0)),
+         (5, 1, 1), (-1, 0, 0), 2.0),
+        (fray.obj(disc((0, 0, 0), (0, 0, 1), 1.0)).rotate((1, 0, 0), 90).scale(2),
+         (1.5, 5, 0), (0, -1, 0), 5.0),
+        (fray.obj(disc((0, 0, 0), (0, 0, 1), 1.0)).rotate((1, 0, 0), 90).scale(2),
+         (2.5, 5, 0), (0, -1, 0), np.inf),
+        (fray.obj(box((-0.5, -0.5, -0.5), (0.5, 0.5, 0.5))).rotate((0, 1, 0), 45),  # XF path
+         (0, 0, 5), (0, 0, -1), 5 - 0.5 * np.sqrt(2)),
+    ]
+    for o, start, d, t in cases:
+        h = closest_hit(build(_scene(o)), np.array([start], float), np.array([d], float))
+        np.testing.assert_allclose(h.t[0], t, rtol=1e-12)
