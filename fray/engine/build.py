@@ -15,6 +15,7 @@ from ..scene.lights import DirectionalLight, PointLight, RectLight, SphereLight
 from ..scene.objects import Group, Implicit, Object
 from ..scene.transform import transform_box
 from . import layout as L
+from . import texturing
 from .embree import MeshAccelerator
 from .implicit import ImplicitSurface
 
@@ -116,7 +117,7 @@ def build(scene, threads=None) -> BuiltScene:
     for oid, (o, m) in enumerate(flat):
         name = o.name or f"object {oid}"
         names.append(name)
-        mats.append(_material_row(o.material))
+        mats.append(_material_row(texturing.constant_part(o.material)))
         shape = o.shape
         if isinstance(shape, Mesh):
             meshes.append(shape.transformed(m) if not np.allclose(m, np.eye(4)) else shape)
@@ -145,7 +146,10 @@ def build(scene, threads=None) -> BuiltScene:
     else:
         scale = 1.0
     lights = np.array([_light_row(li) for li in scene.lights]).reshape(-1, L.LIGHT_WIDTH)
-    return BuiltScene(acc, np.array(mesh_ids, dtype=np.int32), implicits,
-                      np.array(imp_ids, dtype=np.int32),
-                      np.array(mats, dtype=np.float64).reshape(-1, L.MATERIAL_WIDTH),
-                      lights, names, scale)
+    built = BuiltScene(acc, np.array(mesh_ids, dtype=np.int32), implicits,
+                       np.array(imp_ids, dtype=np.int32),
+                       np.array(mats, dtype=np.float64).reshape(-1, L.MATERIAL_WIDTH),
+                       lights, names, scale)
+    built.texturing = texturing.prepare(
+        [(o.material, m, nm) for (o, m), nm in zip(flat, names, strict=True)])
+    return built

@@ -21,6 +21,7 @@ from .image import Image
 from .implicit import TraceStats
 from .integrators import get_integrator
 from .kernels import camera_rays, first_hit_aovs
+from .texturing import textured_albedo
 from .tracer import closest_hit
 
 __all__ = ["render", "render_band", "RenderInterrupted"]
@@ -90,6 +91,7 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
             beauty[pixels] = rad if spp == 1 else rad.reshape(-1, spp, 3).mean(axis=1)
             band.each(first_hit_aovs, len(pixels), pixels, spp, first.obj, first.t,
                       first.normal, built.materials, alpha, depth, normal, albedo, object_id)
+            textured_albedo(built, first, pixels, spp, albedo)
             done_rows = y1
             if progress is not None:
                 progress(done_rows, height)
@@ -101,6 +103,7 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
         "seed": seed, "render_time": round(elapsed, 4), "scene": scene_path or "",
         "rows_done": done_rows, "step_limit_rays": stats.step_limit,
         "nan_rays": stats.nan_rays,
+        "texture_nan_hits": getattr(built.texturing, "nan_hits", 0),
     }
     img = Image(beauty.reshape(height, width, 3).astype(np.float32),
                 alpha.reshape(height, width).astype(np.float32),

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..kernels import add_sky
 from ..layout import LIGHT_SAMPLES
+from ..texturing import hit_materials
 from ..tracer import closest_hit, shadow_transmittance
 from .whitted_kernels import add_hit_radiance, light_samples, scatter
 
@@ -38,7 +39,6 @@ def radiance(band, origins, dirs, first):
     ambient = np.asarray(scene.ambient, dtype=np.float64)
     horizon = np.asarray(scene.background.horizon, dtype=np.float64)
     zenith = np.asarray(scene.background.zenith, dtype=np.float64)
-    materials = built.materials
     lights = built.lights
     total = int(lights[:, LIGHT_SAMPLES].sum()) if len(lights) else 0
     no_light = np.zeros((0, 3))
@@ -54,23 +54,24 @@ def radiance(band, origins, dirs, first):
         m = len(idx)
         if m == 0:
             break
+        materials, mrow, normal = hit_materials(built, h, idx)  # per-hit where textured
         srgb = vis = no_light
         if total:
             so = np.empty((m * total, 3))
             sd = np.empty((m * total, 3))
             st = np.empty(m * total)
             srgb = np.empty((m * total, 3))
-            band.each(light_samples, m, idx, h.obj, h.position, h.normal, dirs, materials,
+            band.each(light_samples, m, idx, mrow, h.position, normal, dirs, materials,
                       h.offset, sample_id, pixels, spp, lights, total, seed, depth, so, sd,
                       st, srgb)
             vis = shadow_transmittance(built, so, sd, st, stats)
-        sums(add_hit_radiance, m, rad, sample_id, weight, idx, h.obj, materials, ambient,
+        sums(add_hit_radiance, m, rad, sample_id, weight, idx, mrow, materials, ambient,
              srgb, vis, total)
         if depth == scene.max_depth:
             break
         ro, rd, rw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         to, td, tw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
-        band.each(scatter, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs, materials,
+        band.each(scatter, m, idx, mrow, h.position, normal, h.geo_normal, dirs, materials,
                   weight, h.offset, ro, rd, rw, to, td, tw)
         keep_r = rw.max(axis=1) > MIN_WEIGHT
         keep_t = tw.max(axis=1) > MIN_WEIGHT

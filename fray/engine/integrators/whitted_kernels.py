@@ -99,22 +99,24 @@ def _rect_point(lights, li, s, ns, u1, u2):
 
 
 @numba.njit(cache=True, nogil=True)
-def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_id, pixels, spp,
+def light_samples(a, b, idx, mrow, pos, normal, dirs, materials, offset, sample_id, pixels, spp,
                   lights, total, seed, bounce, s_orig, s_dir, s_tmax, s_rgb):
     """For each hit ray idx[i], i in a..b, and each light sample: a shadow ray and its
     unshadowed contribution, written at i * total + sample.
 
     Reads the hit's data straight from the batch's ray arrays and its material row from
-    `materials[obj]`, so no per-hit copies are made. Lambert + Blinn-Phong, lights as in
-    `build._light_row`; a contribution with no positive channel (light behind the
-    surface) comes with tmax = 0 so it is never traced. Directions, distances and falloff
-    are measured from the hit point itself; only the shadow ray starts `offset` off it.
+    `materials[mrow[r]]` (the object's row, or the hit's own row where the material is
+    textured: `texturing.hit_materials`), so no per-hit copies are made. Lambert +
+    Blinn-Phong, lights as in `build._light_row`; a contribution with no positive
+    channel (light behind the surface) comes with tmax = 0 so it is never traced.
+    Directions, distances and falloff are measured from the hit point itself; only the
+    shadow ray starts `offset` off it.
     The random numbers depend on the image pixel (`pixels[sample_id // spp]`), the
     sample and the light sample alone, never on the band or batch layout.
     """
     for i in range(a, b):
         r = idx[i]
-        m = obj[r]
+        m = mrow[r]
         v = load3(dirs, r, 0)
         pixel = pixels[sample_id[r] // spp]
         sample = sample_id[r] % spp
@@ -185,14 +187,14 @@ def _fresnel(cos_i, eta):
 
 
 @numba.njit(cache=True, nogil=True)
-def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, materials, weight, offset,
+def scatter(a, b, idx, mrow, pos, normal, geo_normal, dirs, materials, weight, offset,
             r_orig, r_dir, r_w, t_orig, t_dir, t_w):
     """Mirror and refracted rays of each hit ray idx[i], i in a..b, with their throughput
     weights, written at i; the hit's data is read in place, its material from
-    `materials[obj]`."""
+    `materials[mrow[q]]` (see `light_samples`)."""
     for i in range(a, b):
         q = idx[i]
-        m = obj[q]
+        m = mrow[q]
         d = load3(dirs, q, 0)
         n = face_forward(load3(normal, q, 0), d)
         entering = dot(load3(geo_normal, q, 0), d) < 0.0
@@ -223,17 +225,17 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, materials, weight, of
 
 
 @numba.njit(cache=True, nogil=True)
-def add_hit_radiance(a, b, radiance, sample_id, weight, idx, obj, materials, ambient, s_rgb,
+def add_hit_radiance(a, b, radiance, sample_id, weight, idx, mrow, materials, ambient, s_rgb,
                      vis, total):
     """radiance[sample_id] += weight * colour of each hit ray idx[i], i in a..b.
 
     colour = emission + ambient * rgb * diffuse * ambient-coefficient, plus the sum over
-    its `total` light samples (rows i * total ...) of s_rgb * vis. In ray order, like
-    `engine.kernels.add_sky`.
+    its `total` light samples (rows i * total ...) of s_rgb * vis; the material is
+    `materials[mrow[r]]` (see `light_samples`). In ray order, like `engine.kernels.add_sky`.
     """
     for i in range(a, b):
         r = idx[i]
-        m = obj[r]
+        m = mrow[r]
         s = sample_id[r]
         k = i * total
         for c in range(3):
