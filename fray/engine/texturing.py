@@ -188,6 +188,7 @@ def hit_materials(built, hits, idx):
             g = np.nan_to_num(out[len(t.columns):len(t.columns) + 3].T, nan=0.0,
                               posinf=0.0, neginf=0.0)
             normal[rays] = _bump(tx, o, n_world, g, t.bump)
+    hits.textured = (table, row)  # memo: the albedo AOV of first hits reads it back
     return table, row, normal
 
 
@@ -204,7 +205,9 @@ def textured_albedo(built, first, pixels, spp, albedo):
     idx = s0[keep]
     if len(idx) == 0:
         return
-    counted = tx.nan_hits  # the integrator already counted these hits
-    table, row, _ = hit_materials(built, first, idx)
-    tx.nan_hits = counted
+    table, row = getattr(first, "textured", (None, None))
+    if table is None or np.any(row[idx] < 0):  # the integrator did not evaluate them all
+        counted = tx.nan_hits  # ... but it counted their NaNs already
+        table, row, _ = hit_materials(built, first, idx)
+        tx.nan_hits = counted
     albedo[pixels[keep]] = table[row[idx], L.MAT_COLOR:L.MAT_COLOR + 3]
