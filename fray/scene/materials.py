@@ -55,6 +55,8 @@ class Material:
             check_number(self.ior, what + "ior", 0.0, 100.0, low_open=True)
         if not callable(self.ambient):
             check_number(self.ambient, what + "ambient", 0.0, MAX_BRIGHTNESS)
+        if not isinstance(self.metallic, bool | np.bool_):
+            raise TypeError(f"{what}metallic must be True or False, got {self.metallic!r}")
         if self.bump is not None:
             try:
                 tex, amount = self.bump
