@@ -1,5 +1,5 @@
 """Texture costs: ns per evaluation on the tape interpreter (noise, fBm(6), wood,
-marble, T_Wood7's colour) and the cost of texturing over a plain render.
+marble, Worley F1, T_Wood7's colour) and the cost of texturing over a plain render.
 
     .venv/bin/python bench/textures.py [--points N] [--size WxH] [--repeat R]
 
@@ -20,7 +20,7 @@ from fray.expr import compile_tape
 from fray.expr.kernels import eval_points
 from fray.geometry.primitives import plane, sphere
 from fray.materials.woods import T_Wood7
-from fray.textures import color_map, fbm, marble, noise3, wood
+from fray.textures import color_map, fbm, marble, noise3, wood, worley
 from fray.textures.texture import VARIABLES, trace_texture
 
 
@@ -39,7 +39,8 @@ def eval_cost(n, repeat):
     inp = np.zeros((len(VARIABLES), n))
     inp[:3] = rng.uniform(-10, 10, (3, n))
     cases = [("noise", noise3, 1), ("fbm(6)", fbm, 1), ("wood", wood, 1),
-             ("marble", marble, 1), ("T_Wood7 colour", T_Wood7.color, 3)]
+             ("marble", marble, 1), ("worley F1", worley, 1),
+             ("T_Wood7 colour", T_Wood7.color, 3)]
     for name, tex, ch in cases:
         tape = compile_tape(trace_texture(tex, ch), VARIABLES)
         t = _best(lambda tape=tape: eval_points(tape, inp), repeat)
