@@ -84,3 +84,11 @@ def test_wrong_channel_count_names_the_material():
     with pytest.raises(TypeError, match=r"ball: material Bad_Paint color: .*returned 2 "
                                         r"channels, expected 3"):
         fray.render(_scene(mat), 8, 6)
+
+
+def test_uv_texture_reads_the_surface_parameters():
+    img = fray.render(_scene(fray.Material(color=lambda x, y, z, uv: (uv[0], uv[1], 0.0))),
+                      W, H, spp=1)
+    alb = img["albedo"][img.alpha > 0]
+    assert np.all((alb >= 0.0) & (alb <= 1.0)) and np.ptp(alb[:, 1]) > 0.2
+    assert np.all(alb[:, 2] == 0.0)
