@@ -1,4 +1,4 @@
-"""A gallery of procedural textures (fray.textures): ten spheres, each wearing a
+"""A gallery of procedural textures (fray.textures): eleven spheres, each wearing a
 pattern through a colour map, a library material, a blend of two textures by a
 pattern, or a bump map (the normal tilted by the gradient of a scalar texture)."""
 
@@ -40,15 +40,15 @@ def materials():
     cellular = scaled(color_map(cells, [(0.0, (0.05, 0.05, 0.1)), (0.5, (0.3, 0.6, 0.8)),
                                         (1.0, (0.9, 0.95, 1.0))]), 0.3)
     tiles = scaled(color_map(checker, [(0.0, (0.9, 0.9, 0.85)), (1.0, (0.1, 0.3, 0.6))]), 0.25)
-    mixed = blend(lambda x, y, z: waves(x, y, z, frequency=1.5), tiles, T_Wood7.color)
+    mixed = blend(lambda x, y, z: ripples(x + 1.0, y, z, frequency=1.5), tiles, T_Wood7.color)
     water = fray.Material(color=(0.15, 0.35, 0.6), specular=0.8, shininess=200.0,
                           reflection=0.15,
-                          bump=(lambda x, y, z: ripples(4 * x, 4 * y, 4 * z), 0.25))
+                          bump=(lambda x, y, z: waves(3 * x + 2.5, 3 * y - 1.0, 3 * z + 1.5), 0.1))
     return [("T_Wood7", T_Wood7), ("White_Marble", White_Marble),
             ("Grey_Granite", Grey_Granite), ("Brown_Agate", Brown_Agate),
             ("bricks", _mat(brick, specular=0.05)), ("leopard", _mat(spots)),
             ("onion", _mat(rings)), ("radial", _mat(rainbow)),
-            ("cells", _mat(cellular)), ("waves blend", _mat(mixed)), ("ripples bump", water)]
+            ("cells", _mat(cellular)), ("ripples blend", _mat(mixed)), ("waves bump", water)]
 
 
 def scene(columns=6):
@@ -61,7 +61,7 @@ def scene(columns=6):
                              name=name).rotate((0, 1, 0), 25.0 * k).translate((x, 0.75, z)))
     ground = fray.obj(plane(size=200.0), fray.matte((0.7, 0.68, 0.64)), name="ground")
     return fray.Scene(
-        camera=fray.look_at((0.0, 4.4, 7.0), (0.0, 0.9, -1.0), fov=48),
+        camera=fray.look_at((0.0, 4.6, 7.6), (0.0, 0.7, -1.0), fov=52),
         objects=[ground, *objs],
         lights=[fray.sphere_light((-5.0, 9.0, 6.0), 0.8, intensity=120.0, samples=4),
                 fray.point_light((6.0, 4.0, 5.0), intensity=25.0)],
