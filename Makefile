@@ -15,7 +15,7 @@ render: $(STAMP)
 	$(VENV)/bin/fray render showcase -o renders/showcase.exr
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check fray tests scenes bench
+	$(VENV)/bin/ruff check fray tests scenes bench materials
 
 test: $(STAMP) lint
 	$(VENV)/bin/pytest -q

@@ -22,6 +22,7 @@ from ..scene.transform import transform_box
 from ..shapes import ANALYTIC
 from . import layout as L
 from . import quadric_layout as ql
+from . import texturing
 from .bvh import QuadricAccelerator
 from .embree import MeshAccelerator
 from .flatten import Quadrics, leaf_path, path, walk
@@ -42,6 +43,7 @@ class BuiltScene:
     scale: float  # size of the scene, for epsilons
     quadrics: QuadricAccelerator | None = None
     quadric_objects: np.ndarray | None = None  # quadric row -> object id
+    texturing: texturing.Texturing | None = None  # None: no textured material
 
 
 class _Names:
@@ -161,7 +163,7 @@ def _world(mesh, m):
 def build(scene, threads=None) -> BuiltScene:
     objects = tuple(scene.objects)
     meshes, mesh_ids, implicits, imp_ids = [], [], [], []
-    mat_of, mat_list, mat_idx, named = {}, [], [], {}
+    mat_of, mat_list, mat_idx, named, world = {}, [], [], {}, []
     quads = Quadrics()
     add_quadric = quads.add
     oid = -1
@@ -175,6 +177,7 @@ def build(scene, threads=None) -> BuiltScene:
             k = mat_of[id(mt)] = len(mat_list)
             mat_list.append(mt)
         mat_idx.append(k)
+        world.append(m)
         if o.name is not None:
             named[oid] = o.name
         shape = o.shape
@@ -221,9 +224,16 @@ def build(scene, threads=None) -> BuiltScene:
     else:
         scale = 1.0
     lights = np.array([_light_row(li) for li in scene.lights]).reshape(-1, L.LIGHT_WIDTH)
-    rows_of = np.array([_material_row(mt) for mt in mat_list]).reshape(-1, L.MATERIAL_WIDTH)
-    mats = np.take(rows_of, np.array(mat_idx, dtype=np.int64), axis=0)
+    rows_of = np.array([_material_row(texturing.constant_part(mt)) for mt in mat_list])
+    mats = np.take(rows_of.reshape(-1, L.MATERIAL_WIDTH), np.array(mat_idx, dtype=np.int64),
+                   axis=0)
+    names = _Names(n_obj, named)
+    textures = None
+    if any(mt.textured for mt in mat_list):
+        eye = np.eye(4)
+        textures = texturing.prepare(
+            [(mat_list[k], eye if w is None else w, names[i])
+             for i, (k, w) in enumerate(zip(mat_idx, world, strict=True))])
     return BuiltScene(acc, np.array(mesh_ids, dtype=np.int32), implicits,
-                      np.array(imp_ids, dtype=np.int32), mats, lights,
-                      _Names(n_obj, named), scale, qacc, q_ids)
-
+                      np.array(imp_ids, dtype=np.int32), mats, lights, names, scale, qacc,
+                      q_ids, textures)
