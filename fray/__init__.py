@@ -14,6 +14,11 @@ _os.environ.setdefault(
 # milliseconds on a loaded machine (measured 7 ms vs 0.01 ms passive).
 _os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
+# numba would pick its TBB layer (embreex ships libtbb), whose finalize spins at process
+# exit: measured 1.5 minutes after the last test on a loaded 2-core machine, and the
+# `fray` process lingers the same way. OpenMP first, then numba's own workqueue.
+_os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
+
 from ._version import __version__  # noqa: E402
 from .engine.image import Image  # noqa: E402
 from .engine.renderer import RenderInterrupted, render  # noqa: E402
