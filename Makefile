@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 render: $(STAMP)
-	$(VENV)/bin/fray render showcase -o renders/showcase.exr
+	$(VENV)/bin/fray render showcase --spp 16 -o renders/showcase.exr
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check fray tests scenes bench
@@ -26,7 +26,7 @@ references: $(STAMP)
 gallery: $(STAMP)
 	mkdir -p renders/gallery
 	for s in $$($(VENV)/bin/fray scenes | cut -d' ' -f1); do \
-	  $(VENV)/bin/fray render $$s -W 400 -H 300 --spp 4 --quiet -o renders/gallery/$$s.exr || exit 1; \
+	  $(VENV)/bin/fray render $$s -W 400 -H 300 --spp 16 --quiet -o renders/gallery/$$s.exr || exit 1; \
 	done
 
 bench: $(STAMP)

@@ -90,7 +90,9 @@ def _parser():
                    help="output .exr (default: renders/<scene>.exr)")
     r.add_argument("-W", "--width", type=_positive(int), default=640)
     r.add_argument("-H", "--height", type=_positive(int), default=480)
-    r.add_argument("--spp", type=_positive(int), default=1, help="samples per pixel")
+    r.add_argument("--spp", type=_positive(int), default=1,
+                   help="samples per pixel (default 1: a quick preview at pixel centres; "
+                        "16 for a final, anti-aliased image)")
     r.add_argument("--seed", type=_seed, default=0)
     r.add_argument("--threads", type=_positive(int), default=None)
     r.add_argument("--integrator", choices=_integrators(), default="whitted",

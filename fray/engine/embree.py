@@ -7,8 +7,10 @@ tnear fixed at 0, so `MeshAccelerator`:
   scene far from the origin keeps float32 precision where its triangles are;
 - recomputes every hit in float64 against the float64 vertices (`surface`), so
   positions are exact to float64 rounding, not to Embree's float32 t;
-- offers `epsilon`, a scene-scaled offset for secondary-ray origins, because a ray
-  starting on a surface would hit it again at t = 0.
+- gives each surface hit its float32 error bound and its shadow-terminator lift
+  (`embree_kernels.surface_kernel`), from which secondary rays are spawned
+  (`fray.engine.spawn`), because a ray starting on a surface would hit it again;
+  `epsilon`, a scene-scaled step, remains for stepping along a ray through a hit.
 
 ``EmbreeScene.run`` traces on one thread and releases the GIL, so rays are split into
 contiguous chunks that the calling thread and a pool share (`MeshAccelerator.map`, which
@@ -288,7 +290,8 @@ class MeshAccelerator:
 
     def intersect_surface(self, origins, directions, tmax=np.inf):
         """`intersect` and `surface` in one go: (hits, position, shading normal, geometric
-        normal, uv, t64), t64 being the float64 `distances`.
+        normal, uv, t64, lift, err), t64 being the float64 `distances`, lift and err the
+        spawn data of `embree_kernels.surface_kernel`.
 
         Each chunk of rays is refined in float64 by the thread that traced it, as soon
         as Embree answers, while its rays and hits are still in that core's cache.
@@ -296,7 +299,7 @@ class MeshAccelerator:
         o, d = _rays(origins, directions)
         n = o.shape[0]
         out = (np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2)),
-               np.empty(n))
+               np.empty(n), np.empty((n, 3)), np.empty(n))
         hits = self._intersect(o, d, tmax, None, out)
         return (hits, *out)
 
@@ -316,7 +319,7 @@ class MeshAccelerator:
         scene = self._scene
         if surface is not None:
             o, d = _rays(origins, directions)
-            pos, ns, ng, tex, t64 = surface
+            pos, ns, ng, tex, t64, lift, err = surface
 
         def work(a: int, b: int) -> None:
             o32, d32, t32 = chunk(a, b)
@@ -325,7 +328,8 @@ class MeshAccelerator:
                                geom, prim, t, u, v)
             if surface is not None:
                 surface_kernel(geom, prim, u, v, o, d, self._vdata, self._faces,
-                                self._face_offset, a, b, pos, ns, ng, tex, t64)
+                                self._face_offset, a, b, pos, ns, ng, tex, t64,
+                                self._center, lift, err)
 
         self.map(work, n)
         return MeshHits(t, geom, prim, u, v)
@@ -381,16 +385,18 @@ class MeshAccelerator:
         elif t.shape != (n,) or t.dtype != np.float64:
             raise ValueError(f"t must be a float64 array of shape ({n},)")
         if n:
-            self._surface_chunks(hits, o, d, pos, ns, ng, tex, t, geom)
+            self._surface_chunks(hits, o, d, pos, ns, ng, tex, t, np.empty((n, 3)),
+                                 np.empty(n), geom)
         return pos, ns, ng, tex
 
-    def _surface_chunks(self, hits, o, d, pos, ns, ng, tex, t, geom=None):
+    def _surface_chunks(self, hits, o, d, pos, ns, ng, tex, t, lift, err, geom=None):
         geom = np.ascontiguousarray(hits.geom, dtype=np.int32) if geom is None else geom
         prim = np.ascontiguousarray(hits.prim, dtype=np.int32)
         u = np.ascontiguousarray(hits.u, dtype=np.float64)
         v = np.ascontiguousarray(hits.v, dtype=np.float64)
         self.map(lambda a, b: surface_kernel(geom, prim, u, v, o, d, self._vdata, self._faces,
-                                               self._face_offset, a, b, pos, ns, ng, tex, t),
+                                               self._face_offset, a, b, pos, ns, ng, tex, t,
+                                               self._center, lift, err),
                   len(geom))
 
     def distances(self, hits: MeshHits, origins, directions) -> np.ndarray:

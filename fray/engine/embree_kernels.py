@@ -9,7 +9,12 @@ from .layout import VTX_NORMAL, VTX_POS, VTX_UV
 from .vecmath import add, cross, dot, load3, normalize_or, scale, store3, sub
 
 __all__ = ["refine", "surface_kernel", "distance_kernel", "local32_kernel",
-           "store_hits_kernel", "hit_point"]
+           "store_hits_kernel", "hit_point", "ERROR_BOUND"]
+
+# Relative float32 error bound of a point Embree reconstructs from a triangle in its
+# local frame: pbrt-v4's gamma(7) for the barycentric sum, doubled for Embree's own
+# rounding of the ray origin and of its edge tests (float32, u = 2^-24).
+ERROR_BOUND = 2.0 * 7.0 * 2.0**-24 / (1.0 - 7.0 * 2.0**-24)
 
 
 @njit(cache=True, inline="always")
@@ -68,10 +73,33 @@ def _interpolate(vertices, col, i0, i1, i2, bw, bu, bv):
     return bw * vertices[i0, col] + bu * vertices[i1, col] + bv * vertices[i2, col]
 
 
+@njit(cache=True, inline="always")
+def _terminator_lift(vertices, p, i0, i1, i2, bw, bu, bv):
+    """Hanika's offset of p: minus the barycentric blend of p's depth below each vertex's
+    tangent plane (zero above it), so convex smooth-shaded facets rise to the surface
+    their vertex normals describe and concave ones stay flat."""
+    out = (0.0, 0.0, 0.0)
+    for j in range(3):
+        vi = i0 if j == 0 else (i1 if j == 1 else i2)
+        w = bw if j == 0 else (bu if j == 1 else bv)
+        nv = load3(vertices, vi, VTX_NORMAL)
+        below = min(0.0, dot(sub(p, load3(vertices, vi, VTX_POS)), nv))
+        out = sub(out, scale(nv, w * below))
+    return out
+
+
 @njit(cache=True, nogil=True)
 def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_offset,
-                    a, b, pos, ns, ng, tex, t):  # pragma: no cover - compiled
-    """Float64 hit point, normals, uv and distance t = (P - o) . d of rays a..b, one pass.
+                    a, b, pos, ns, ng, tex, t, center, lift, err):  # pragma: no cover
+    """Float64 hit point, normals, uv and distance t = (P - o) . d of rays a..b, one pass,
+    with the two things a secondary ray needs to leave the surface cleanly:
+
+    - ``err``: how far off the float32 triangle Embree sees the point may lie, along the
+      geometric normal (pbrt-v4's bound, from the local-frame coordinates about
+      ``center``), so a ray started that far off it cannot hit it again;
+    - ``lift``: the hit moved onto the smooth surface the vertex normals imply (Hanika,
+      "Hacking the shadow terminator", Ray Tracing Gems II), where shadow rays start so
+      that a coarse smooth-shaded mesh does not shadow itself facet by facet.
 
     ``vertices`` rows are laid out as `layout.VTX_*` (x, y, z, nx, ny, nz, u, v): one
     64-byte line per vertex, as nearly every ray hits a different triangle. nogil: the
@@ -87,6 +115,9 @@ def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_
             tex[i, 0] = 0.0
             tex[i, 1] = 0.0
             t[i] = np.inf
+            err[i] = 0.0
+            for k in range(3):
+                lift[i, k] = np.nan
             continue
         t[i], p, bu, bv, e1, e2, i0, i1, i2 = hit_point(
             i, geom, prim, u, v, origins, directions, vertices, faces, face_offset)
@@ -102,6 +133,13 @@ def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_
         store3(ns, i, 0, normalize_or(sn, gn, 1e-12))
         tex[i, 0] = _interpolate(vertices, VTX_UV, i0, i1, i2, bw, bu, bv)
         tex[i, 1] = _interpolate(vertices, VTX_UV + 1, i0, i1, i2, bw, bu, bv)
+        e = 0.0
+        for k in range(3):
+            e += abs(gn[k]) * (abs(bw * (vertices[i0, VTX_POS + k] - center[k]))
+                               + abs(bu * (vertices[i1, VTX_POS + k] - center[k]))
+                               + abs(bv * (vertices[i2, VTX_POS + k] - center[k])))
+        err[i] = ERROR_BOUND * e
+        store3(lift, i, 0, add(p, _terminator_lift(vertices, p, i0, i1, i2, bw, bu, bv)))
 
 
 @njit(cache=True, nogil=True)

@@ -61,7 +61,8 @@ class ImplicitSurface:
         # segments shorter than this are tested for a sign change; features thinner
         # than it may be missed, so it is small against the object
         self.eps = 2e-5 * diag
-        self.offset = 4e-5 * diag  # secondary rays start this far off the surface
+        # secondary rays start at least this far off the surface (`spawn_offsets`)
+        self.offset = 4e-5 * diag
 
     def intersect(self, origins, dirs, tmax, stats: TraceStats | None = None):
         """Distance to the first surface point along unit `dirs` before `tmax` (inf: none)."""
@@ -92,6 +93,22 @@ class ImplicitSurface:
             stats.add(self.name, len(sel), int(np.count_nonzero(status == STATUS_LIMIT)),
                       int(np.count_nonzero(flags & FLAG_NAN)))
         return t_hit
+
+    def spawn_offsets(self, points, normals, tries=6):
+        """Per hit, how far along its unit normal a secondary ray must start: `offset`,
+        doubled until F > 0 at p + off n and F < 0 at p - off n, so a ray leaving either
+        way starts at a point proven to be on its side (the root is only known to within
+        `eps`, and at a grazing angle a ray started on its wrong side crosses again)."""
+        off = np.full(len(points), self.offset)
+        todo = np.arange(len(points))
+        for _ in range(tries):
+            if len(todo) == 0:
+                break
+            p, n, o = points[todo], normals[todo], off[todo, None]
+            good = (self.value(p + o * n) > 0.0) & (self.value(p - o * n) < 0.0)
+            todo = todo[~good]
+            off[todo] *= 2.0
+        return off
 
     def value(self, points):
         """F at (n, 3) points."""

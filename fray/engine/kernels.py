@@ -1,4 +1,5 @@
-"""numba kernels every integrator shares: camera rays, sky radiance, first-hit AOVs.
+"""numba kernels every integrator shares: camera rays, sky radiance, first-hit AOVs, and
+the spawn rule of secondary rays (`spawn_origin`, `leave_side`).
 
 Each kernel is a pure function of its arrays over the items a..b it is given, compiled
 nogil: the renderer runs it chunk by chunk on the accelerator's threads, the ones that
@@ -13,9 +14,47 @@ import numba
 
 from .layout import DIM_PIXEL, MAT_COLOR
 from .rng import uniform
-from .vecmath import add, length, scale, store3
+from .vecmath import add, dot, face_forward, length, neg, normalize, scale, store3, sub
 
-__all__ = ["camera_rays", "add_sky", "first_hit_aovs"]
+__all__ = ["camera_rays", "add_sky", "first_hit_aovs", "spawn_origin", "leave_side",
+           "shading_frame", "GRAZE"]
+
+GRAZE = 1e-4  # cosine a direction bent back to its side of a surface keeps with it
+
+
+@numba.njit(inline="always", cache=True)
+def spawn_origin(p, ng, err, w):
+    """Origin of a ray leaving the hit p in direction w: p moved err (the hit's error
+    bound, `tracer.Hits.offset`) along the geometric normal ng, to the side w leaves on
+    (pbrt-v4's OffsetRayOrigin). Any kind of hit works: only p, ng and err are asked for.
+    """
+    if dot(ng, w) < 0.0:
+        return sub(p, scale(ng, err))
+    return add(p, scale(ng, err))
+
+
+@numba.njit(inline="always", cache=True)
+def leave_side(w, side):
+    """Direction w bent, if needed, to make a cosine of at least GRAZE with the unit
+    vector side (the geometric normal on the side the ray must leave to): a direction
+    from a shading normal can point below the true surface, and would hit it again."""
+    c = dot(w, side)
+    if c >= GRAZE:
+        return w
+    return normalize(add(w, scale(side, GRAZE - c)))
+
+
+@numba.njit(inline="always", cache=True)
+def shading_frame(ns, ng, v):
+    """(n, gf, outside) for a ray of direction v hitting a surface with shading normal ns
+    and geometric normal ng: gf is ng turned to the viewer; n is ns on gf's side (by the
+    geometry, so a grazing shading normal that tilts away from the viewer is not flipped
+    into the surface), bent to face the viewer (`leave_side`); outside says whether the
+    viewer is on the side ns points to, where a mesh's lifted point lies."""
+    gf = face_forward(ng, v)
+    n = ns if dot(ns, gf) >= 0.0 else neg(ns)
+    outside = dot(ns, gf) >= 0.0
+    return leave_side(n, neg(v)), gf, outside
 
 
 @numba.njit(cache=True, nogil=True)

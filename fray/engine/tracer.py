@@ -15,7 +15,7 @@ from .build import BuiltScene
 from .implicit import TraceStats
 from .layout import MAT_COLOR, MAT_TRANSMISSION
 
-__all__ = ["Hits", "closest_hit", "shadow_transmittance"]
+__all__ = ["Hits", "closest_hit", "shadow_transmittance", "clear_lifts"]
 
 
 @dataclass
@@ -28,7 +28,16 @@ class Hits:
     normal: np.ndarray  # shading normal, as stored (outward), not flipped to the ray
     geo_normal: np.ndarray
     uv: np.ndarray
-    offset: np.ndarray  # how far secondary rays must start off this surface
+    # how far along geo_normal secondary rays must start off this surface: the hit
+    # point's error bound (`kernels.spawn_origin`), not a scene-wide epsilon
+    offset: np.ndarray
+    # where shadow rays start when the viewer is on the normal's side: the hit moved onto
+    # the smooth surface of a mesh's vertex normals (Hanika); position for other hits
+    lift: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.lift is None:
+            self.lift = self.position
 
     @property
     def hit(self):
@@ -63,20 +72,20 @@ def _nearer_implicits(scene: BuiltScene, origins, dirs, tmax, t, obj, offset, st
 
 def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                 stats: TraceStats | None = None) -> Hits:
-    n = len(origins)
     acc = scene.accelerator
     # t: float64 distance, inf on a miss
-    mh, position, normal, geo, uv, t = acc.intersect_surface(origins, dirs, tmax)
+    mh, position, normal, geo, uv, t, lift, offset = acc.intersect_surface(origins, dirs, tmax)
     obj = _object_of_geom(scene)[mh.geom]
-    offset = np.full(n, acc.epsilon)
     for surf, better in _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats):
         p = origins[better] + t[better, None] * dirs[better]
         nrm = surf.normals(p, -dirs[better])
         position[better] = p
+        lift[better] = p
         normal[better] = nrm
         geo[better] = nrm
         uv[better] = 0.0
-    return Hits(t, obj, position, normal, geo, uv, offset)
+        offset[better] = surf.spawn_offsets(p, nrm)
+    return Hits(t, obj, position, normal, geo, uv, offset, lift)
 
 
 def _nearest(scene: BuiltScene, origins, dirs, tmax, stats):
@@ -136,3 +145,26 @@ def shadow_transmittance(scene: BuiltScene, origins, dirs, tmax, stats=None, lay
         if len(todo):
             result[todo] = 0.0  # more transparent layers than we follow: call it dark
     return result
+
+
+def clear_lifts(scene: BuiltScene, hits: Hits, stats=None) -> Hits:
+    """Drop each lift (back to the hit position) whose short way up from the surface is
+    blocked: at a crease, such as where a sea-shell's whorls meet, the smooth surface
+    of one side's vertex normals can pass into the other side, and a shadow ray from
+    inside it would be blocked at once. One ray per lifted hit, not per light sample."""
+    up = hits.lift - hits.position
+    dist = np.sqrt(np.einsum("ij,ij->i", up, up)) if len(up) else np.zeros(0)
+    rows = np.flatnonzero((hits.obj >= 0) & (dist > 0))
+    if len(rows) == 0:
+        return hits
+    w = up[rows] / dist[rows, None]
+    ng = hits.geo_normal[rows]
+    side = np.where(np.einsum("ij,ij->i", ng, w) < 0, -1.0, 1.0)
+    o = hits.position[rows] + (side * hits.offset[rows])[:, None] * ng
+    vis = shadow_transmittance(scene, o, w, dist[rows] + hits.offset[rows], stats)
+    blocked = rows[vis.max(axis=1) < 1.0]
+    if len(blocked):
+        hits.lift = hits.lift.copy() if hits.lift is hits.position else hits.lift
+        hits.lift[blocked] = hits.position[blocked]
+    return hits
+

@@ -1,6 +1,7 @@
 """The Whitted integrator: direct light from every light sample (Lambert + Blinn-Phong,
 shadow rays filtered by transparent occluders), ambient and emission, and mirror and
-Fresnel-refracted rays followed up to the scene's max_depth.
+Fresnel-refracted rays followed up to the scene's max_depth; the rays that would go on
+past it take the environment's colour.
 
 Python only orchestrates: light samples, shadow rays and scattered rays are each one
 batched call into Embree or a nogil numba kernel (`whitted_kernels`), shared out in
@@ -14,7 +15,7 @@ import numpy as np
 
 from ..kernels import add_sky
 from ..layout import LIGHT_SAMPLES
-from ..tracer import closest_hit, shadow_transmittance
+from ..tracer import clear_lifts, closest_hit, shadow_transmittance
 from .whitted_kernels import add_hit_radiance, light_samples, scatter
 
 __all__ = ["radiance", "MIN_WEIGHT"]
@@ -48,6 +49,8 @@ def radiance(band, origins, dirs, first):
             break
         if depth > 0:
             h = closest_hit(built, origins, dirs, np.inf, stats)
+        if total:
+            h = clear_lifts(built, h, stats)
         sums = band.each if depth == 0 else band.in_order
         sums(add_sky, len(origins), rad, sample_id, weight, dirs, h.obj, horizon, zenith)
         idx = np.flatnonzero(h.obj >= 0)
@@ -60,14 +63,12 @@ def radiance(band, origins, dirs, first):
             sd = np.empty((m * total, 3))
             st = np.empty(m * total)
             srgb = np.empty((m * total, 3))
-            band.each(light_samples, m, idx, h.obj, h.position, h.normal, dirs, materials,
-                      h.offset, sample_id, pixels, spp, lights, total, seed, depth, so, sd,
-                      st, srgb)
+            band.each(light_samples, m, idx, h.obj, h.position, h.lift, h.normal,
+                      h.geo_normal, dirs, materials, h.offset, sample_id, pixels, spp, lights,
+                      total, seed, depth, so, sd, st, srgb)
             vis = shadow_transmittance(built, so, sd, st, stats)
         sums(add_hit_radiance, m, rad, sample_id, weight, idx, h.obj, materials, ambient,
              srgb, vis, total)
-        if depth == scene.max_depth:
-            break
         ro, rd, rw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         to, td, tw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         band.each(scatter, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs, materials,
@@ -79,4 +80,10 @@ def radiance(band, origins, dirs, first):
         dirs = np.concatenate([rd[keep_r], td[keep_t]])
         weight = np.concatenate([rw[keep_r], tw[keep_t]])
         sample_id = np.concatenate([sid[keep_r], sid[keep_t]])
+        if depth == scene.max_depth:
+            # out of bounces: the rays a mirror or glass would follow see the environment
+            # (what an open path would most likely reach), not black
+            band.in_order(add_sky, len(origins), rad, sample_id, weight, dirs,
+                          np.full(len(origins), -1, dtype=h.obj.dtype), horizon, zenith)
+            break
     return rad

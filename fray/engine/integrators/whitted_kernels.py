@@ -11,6 +11,7 @@ import math
 import numba
 import numpy as np
 
+from ..kernels import leave_side, shading_frame, spawn_origin
 from ..layout import (
     DIM_INTEGRATOR,
     DIM_STRIDE,
@@ -41,7 +42,6 @@ from ..vecmath import (
     cross,
     div,
     dot,
-    face_forward,
     length,
     load3,
     neg,
@@ -99,8 +99,9 @@ def _rect_point(lights, li, s, ns, u1, u2):
 
 
 @numba.njit(cache=True, nogil=True)
-def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_id, pixels, spp,
-                  lights, total, seed, bounce, s_orig, s_dir, s_tmax, s_rgb):
+def light_samples(a, b, idx, obj, pos, lift, normal, geo_normal, dirs, materials, offset,
+                  sample_id, pixels, spp, lights, total, seed, bounce, s_orig, s_dir, s_tmax,
+                  s_rgb):
     """For each hit ray idx[i], i in a..b, and each light sample: a shadow ray and its
     unshadowed contribution, written at i * total + sample.
 
@@ -108,7 +109,10 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
     `materials[obj]`, so no per-hit copies are made. Lambert + Blinn-Phong, lights as in
     `build._light_row`; a contribution with no positive channel (light behind the
     surface) comes with tmax = 0 so it is never traced. Directions, distances and falloff
-    are measured from the hit point itself; only the shadow ray starts `offset` off it.
+    are measured from the hit point itself; the shadow ray starts from its `lift` (when
+    the viewer is on the normal's side, where the lifted surface is), `offset` off along
+    the geometric normal to the light's side (`kernels.spawn_origin`), and aims at the
+    light sample from there.
     The random numbers depend on the image pixel (`pixels[sample_id // spp]`), the
     sample and the light sample alone, never on the band or batch layout.
     """
@@ -118,12 +122,13 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
         v = load3(dirs, r, 0)
         pixel = pixels[sample_id[r] // spp]
         sample = sample_id[r] % spp
-        n = face_forward(load3(normal, r, 0), v)
+        ng = load3(geo_normal, r, 0)
+        n, _, outside = shading_frame(load3(normal, r, 0), ng, v)
         kd = materials[m, MAT_DIFFUSE]
         ks = materials[m, MAT_SPECULAR]
         shin = materials[m, MAT_SHININESS]
         p = load3(pos, r, 0)
-        o = add(p, scale(n, offset[r]))
+        base = load3(lift, r, 0) if outside else p
         k = i * total
         for li in range(lights.shape[0]):
             kind = int(lights[li, LIGHT_KIND])
@@ -131,6 +136,7 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
             for s in range(ns):
                 if kind == LIGHT_DIRECTIONAL:  # travels along its direction
                     w = neg(load3(lights, li, LIGHT_POS))
+                    lp = p  # unused: no end point
                     dist = np.inf
                     falloff = 1.0
                 else:
@@ -148,14 +154,21 @@ def light_samples(a, b, idx, obj, pos, normal, dirs, materials, offset, sample_i
                     w = div(w, dist)
                     falloff = 1.0 / d2
                 cos_l = dot(n, w)
+                o = spawn_origin(base, ng, offset[r], w)
                 store3(s_orig, k, 0, o)
-                store3(s_dir, k, 0, w)
                 if cos_l <= 0.0:
+                    store3(s_dir, k, 0, w)
                     s_tmax[k] = 0.0
                     store3(s_rgb, k, 0, (0.0, 0.0, 0.0))
                 else:
-                    # from the offset origin, stop just short of the light
-                    s_tmax[k] = max(dist - offset[r], 0.0) if dist < np.inf else dist
+                    if dist < np.inf:  # from the spawned origin, stop short of the light
+                        wo = sub(lp, o)
+                        do = length(wo)
+                        store3(s_dir, k, 0, div(wo, do))
+                        s_tmax[k] = max(do - offset[r], 0.0)
+                    else:
+                        store3(s_dir, k, 0, w)
+                        s_tmax[k] = dist
                     h = sub(w, v)
                     hl = length(h)
                     spec = 0.0
@@ -189,12 +202,18 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, materials, weight, of
             r_orig, r_dir, r_w, t_orig, t_dir, t_w):
     """Mirror and refracted rays of each hit ray idx[i], i in a..b, with their throughput
     weights, written at i; the hit's data is read in place, its material from
-    `materials[obj]`."""
+    `materials[obj]`.
+
+    Directions come from the shading normal, then are bent back to their side of the
+    geometric surface (reflected: the side the ray came from; refracted: the other) when
+    the shading normal sends them below it (`kernels.leave_side`); origins follow the
+    spawn rule (`kernels.spawn_origin`)."""
     for i in range(a, b):
         q = idx[i]
         m = obj[q]
         d = load3(dirs, q, 0)
-        n = face_forward(load3(normal, q, 0), d)
+        ng = load3(geo_normal, q, 0)
+        n, gf, _ = shading_frame(load3(normal, q, 0), ng, d)
         entering = dot(load3(geo_normal, q, 0), d) < 0.0
         refl = materials[m, MAT_REFLECTION]
         metallic = materials[m, MAT_METALLIC]
@@ -216,10 +235,13 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, materials, weight, of
             r_w[i, c] = weight[q, c] * (refl * tint + wr)
             t_w[i, c] = weight[q, c] * wt * materials[m, MAT_COLOR + c]
         p = load3(pos, q, 0)
-        store3(r_dir, i, 0, normalize(reflect(d, n, cos_i)))
-        store3(r_orig, i, 0, add(p, scale(n, offset[q])))
-        store3(t_dir, i, 0, normalize(refract(d, n, eta, cos_i, cos_t)) if wt > 0.0 else d)
-        store3(t_orig, i, 0, sub(p, scale(n, offset[q])))
+        rd = leave_side(normalize(reflect(d, n, cos_i)), gf)
+        store3(r_dir, i, 0, rd)
+        store3(r_orig, i, 0, spawn_origin(p, ng, offset[q], rd))
+        td = leave_side(normalize(refract(d, n, eta, cos_i, cos_t)), neg(gf)) if wt > 0.0 \
+            else d
+        store3(t_dir, i, 0, td)
+        store3(t_orig, i, 0, spawn_origin(p, ng, offset[q], td))
 
 
 @numba.njit(cache=True, nogil=True)
