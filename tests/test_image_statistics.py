@@ -1,9 +1,12 @@
 """Image statistics of every bundled scene, and one minimal scene per cause of a speckle.
 
 A speckle is a pixel darker than half of each of its eight neighbours (all brighter
-than 0.2) on a smooth surface: the same object in the whole 3x3 block, depths within
-2% of the pixel's, normals within ~25 degrees of its own, so a real edge (silhouette,
-crease, contact shadow seen across an object boundary) does not count. A hit pixel of
+than 0.2) on one continuous surface: the same object in the whole 3x3 block and depths
+within 2% of the pixel's, so a silhouette or a contact shadow seen across an object
+boundary does not count. The normal AOV is deliberately not used to excuse a pixel: the
+sea-shell's seam dots sit on a crease, where normals in the 3x3 block differ by up to
+106 degrees, so a normal test would hide exactly that defect (a real dark crease is a
+line, whose pixels are not darker than all their neighbours). A hit pixel of
 exactly zero radiance is a hole in the image (a lit scene has an environment and ambient
 light everywhere). The minimal scenes isolate the causes of issue 14: a mirror sphere
 seen edge-on (reflected rays below the facet), a coarse smooth-shaded sphere under a
@@ -19,6 +22,10 @@ from fray.geometry.primitives import plane, sphere
 from fray.scene.loader import list_scenes, load_scene
 
 W, H = 320, 240
+# Real one-pixel features allowed per this many pixels: hairline shadows of a sheet or a
+# thin tube seen edge-on from a light (surfaces' Coons patch, the knot's tube on the
+# floor) and a reflected silhouette in the mirror sphere, each checked by tracing it.
+PIXELS_PER_REAL_DOT = 100_000
 SCENES = [name for name, _ in list_scenes()]
 
 
@@ -31,19 +38,17 @@ def _neighbours(a):
 
 
 def speckles(img):
-    """Mask of isolated dark pixels on smooth surfaces, and of zero-radiance hits."""
+    """Mask of isolated dark pixels on continuous surfaces, and of zero-radiance hits."""
     lum = img.beauty.mean(axis=2)
     obj = img["object_id"]
     depth = img["depth"]
-    normal = img["normal"]
     nb = _neighbours(lum)
     dark = (lum[None] < 0.5 * nb).all(0) & (nb > 0.2).all(0)
     same = (_neighbours(obj) == obj[None]).all(0) & (obj >= 0)
     with np.errstate(invalid="ignore"):
         flat = (np.abs(_neighbours(depth) - depth[None]) <= 0.02 * depth[None]).all(0)
-    bent = (np.einsum("kijc,ijc->kij", _neighbours(normal), normal) > 0.9).all(0)
     zero = (obj >= 0) & (img.beauty.max(axis=2) <= 0.0)
-    return dark & same & flat & bent, zero
+    return dark & same & flat, zero
 
 
 def _where(mask):
@@ -56,9 +61,8 @@ def test_bundled_scene_has_no_speckles_or_holes(name):
     img = fray.render(scene, W, H, spp=1, seed=0)
     dark, zero = speckles(img)
     assert not zero.any(), f"{name}: zero-radiance hits at {_where(zero)}"
-    # one is allowed: a hairline shadow of a sheet seen edge-on from the light (as the
-    # Coons patch of `surfaces` casts) is a real one-pixel feature at this size
-    assert dark.sum() <= 1, f"{name}: isolated dark pixels at {_where(dark)}"
+    allowed = max(1, W * H // PIXELS_PER_REAL_DOT)
+    assert dark.sum() <= allowed, f"{name}: isolated dark pixels at {_where(dark)}"
 
 
 def _sky():

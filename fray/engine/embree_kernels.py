@@ -74,6 +74,21 @@ def _interpolate(vertices, col, i0, i1, i2, bw, bu, bv):
 
 
 @njit(cache=True, inline="always")
+def _magnitude(vertices, center, i0, i1, i2, bw, bu, bv, e1, e2):
+    """Largest local-frame coordinate that Embree's float32 test of this hit rounds: of the
+    barycentric sum (pbrt's sum |b_i p_i|, per axis) plus of the triangle's edges, which
+    its edge tests subtract from the ray origin. Every axis counts, not only the normal's:
+    Embree's test mixes them, so a plane at z = 0 still has an error from x and y."""
+    m = 0.0
+    for k in range(3):
+        c = (abs(bw * (vertices[i0, VTX_POS + k] - center[k]))
+             + abs(bu * (vertices[i1, VTX_POS + k] - center[k]))
+             + abs(bv * (vertices[i2, VTX_POS + k] - center[k])))
+        m = max(m, c + max(abs(e1[k]), abs(e2[k])))
+    return m
+
+
+@njit(cache=True, inline="always")
 def _terminator_lift(vertices, p, i0, i1, i2, bw, bu, bv):
     """Hanika's offset of p: minus the barycentric blend of p's depth below each vertex's
     tangent plane (zero above it), so convex smooth-shaded facets rise to the surface
@@ -94,9 +109,9 @@ def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_
     """Float64 hit point, normals, uv and distance t = (P - o) . d of rays a..b, one pass,
     with the two things a secondary ray needs to leave the surface cleanly:
 
-    - ``err``: how far off the float32 triangle Embree sees the point may lie, along the
-      geometric normal (pbrt-v4's bound, from the local-frame coordinates about
-      ``center``), so a ray started that far off it cannot hit it again;
+    - ``err``: how far off the float32 triangle Embree sees the point may lie (pbrt-v4's
+      bound, from the local-frame coordinates about ``center``), so a ray started that
+      far off it along the geometric normal cannot hit it again;
     - ``lift``: the hit moved onto the smooth surface the vertex normals imply (Hanika,
       "Hacking the shadow terminator", Ray Tracing Gems II), where shadow rays start so
       that a coarse smooth-shaded mesh does not shadow itself facet by facet.
@@ -133,12 +148,7 @@ def surface_kernel(geom, prim, u, v, origins, directions, vertices, faces, face_
         store3(ns, i, 0, normalize_or(sn, gn, 1e-12))
         tex[i, 0] = _interpolate(vertices, VTX_UV, i0, i1, i2, bw, bu, bv)
         tex[i, 1] = _interpolate(vertices, VTX_UV + 1, i0, i1, i2, bw, bu, bv)
-        e = 0.0
-        for k in range(3):
-            e += abs(gn[k]) * (abs(bw * (vertices[i0, VTX_POS + k] - center[k]))
-                               + abs(bu * (vertices[i1, VTX_POS + k] - center[k]))
-                               + abs(bv * (vertices[i2, VTX_POS + k] - center[k])))
-        err[i] = ERROR_BOUND * e
+        err[i] = ERROR_BOUND * _magnitude(vertices, center, i0, i1, i2, bw, bu, bv, e1, e2)
         store3(lift, i, 0, add(p, _terminator_lift(vertices, p, i0, i1, i2, bw, bu, bv)))
 
 
