@@ -15,6 +15,8 @@ __all__ = [
     "LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT",
     "VTX_POS", "VTX_NORMAL", "VTX_UV", "VERTEX_WIDTH",
     "DIM_PIXEL", "DIM_INTEGRATOR", "DIM_STRIDE",
+    "DIM_PATH_LIGHT", "DIM_PATH_LIGHT_POINT", "DIM_PATH_LOBE", "DIM_PATH_FRESNEL",
+    "DIM_PATH_DIRECTION", "DIM_PATH_ROULETTE",
 ]
 
 # -- material table: one row per object (build.BuiltScene.materials) ---------------------
@@ -56,3 +58,11 @@ VERTEX_WIDTH = 8
 DIM_PIXEL = 0  # the camera's jitter within the pixel: 2 dimensions
 DIM_INTEGRATOR = 2  # an integrator's first dimension of each bounce
 DIM_STRIDE = 4096  # dimensions per bounce: bounce b draws from b * DIM_STRIDE + ...
+
+# -- the path integrator's dimensions within a bounce (one per decision) -----------------
+DIM_PATH_LIGHT = DIM_INTEGRATOR  # which light next-event estimation samples
+DIM_PATH_LIGHT_POINT = DIM_INTEGRATOR + 1  # the point or direction on it: 2 dimensions
+DIM_PATH_LOBE = DIM_INTEGRATOR + 3  # which BSDF lobe
+DIM_PATH_FRESNEL = DIM_INTEGRATOR + 4  # coat / dielectric: reflect or not
+DIM_PATH_DIRECTION = DIM_INTEGRATOR + 5  # the lobe's direction: 2 dimensions
+DIM_PATH_ROULETTE = DIM_INTEGRATOR + 7  # Russian roulette

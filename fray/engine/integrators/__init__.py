@@ -10,12 +10,13 @@ driver averages samples into pixels. A new integrator is a module here and an en
 
 from __future__ import annotations
 
-from . import whitted
+from . import path, whitted
 
 __all__ = ["INTEGRATORS", "get_integrator"]
 
 INTEGRATORS = {
     "whitted": whitted.radiance,
+    "path": path.radiance,
 }
 
 

@@ -1,0 +1,119 @@
+"""The path integrator: unidirectional path tracing with next-event estimation and BSDF
+sampling combined by the power heuristic, as pbrt-v4's PathIntegrator.
+
+At each bounce, rays that end on an area light add its radiance (weighted against
+next-event estimation, unweighted after a delta lobe or from the camera), rays that end
+on a surface add its emission (unweighted: emissive surfaces are found by BSDF sampling
+only), rays that miss add the sky (unweighted: it is not sampled by next-event
+estimation). Then each surface hit samples one light, chosen by power, with a shadow ray
+(opaque occlusion: glass blocks it, caustics come from BSDF sampling) and continues by
+sampling its BSDF (`bsdf_kernels`), with Russian roulette from bounce ROULETTE_DEPTH.
+
+max_depth has pbrt's meaning: the number of scattering events a path may have. 0 shows
+only what the camera sees emit, 1 adds direct lighting; Mitsuba 3's max_depth is pbrt's
++ 1. The scene's `max_depth` sets it. Ambient light is a Whitted device and is ignored.
+
+The wavefront is one ray per sample, so every kernel runs chunked on the accelerator's
+threads and the image is bit-identical for any thread count.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..kernels import add_sky
+from ..layout import LIGHT_DIRECTIONAL, LIGHT_KIND, LIGHT_RECT, LIGHT_RGB
+from ..tracer import closest_hit
+from .path_kernels import add_direct, add_emission, direct_light, hit_lights, scatter
+
+__all__ = ["radiance", "light_power", "ROULETTE_DEPTH"]
+
+ROULETTE_DEPTH = 3  # bounces 0, 1, 2 (0: the camera ray's hit) are never rouletted
+
+
+def light_power(built):
+    """Emitted power of each light (mean over rgb), by which next-event estimation picks:
+    4 pi I for point and sphere lights, 2 pi I for a two-sided rect light, and E times
+    the area of the scene's bounding disc for a directional light."""
+    lights = built.lights
+    rgb = lights[:, LIGHT_RGB:LIGHT_RGB + 3].mean(axis=1)
+    kind = lights[:, LIGHT_KIND]
+    factor = np.where(kind == LIGHT_RECT, 2 * np.pi, 4 * np.pi)
+    factor = np.where(kind == LIGHT_DIRECTIONAL, np.pi * (built.scale / 2) ** 2, factor)
+    return rgb * factor
+
+
+def _light_choice(built):
+    """(cdf, probability) of picking each light; None where no light emits."""
+    power = light_power(built)
+    total = power.sum()
+    if not total > 0:
+        return None
+    pick = power / total
+    return np.cumsum(pick), pick
+
+
+def _visible(built, origins, dirs, tmax, stats):
+    """True where shadow ray i (tmax > 0) reaches tmax unblocked by any object."""
+    todo = np.flatnonzero(tmax > 0)
+    out = np.zeros(len(tmax), dtype=bool)
+    if len(todo) == 0:
+        return out
+    if not built.implicits:
+        out[todo] = ~built.accelerator.occluded(origins, dirs, tmax, rows=todo)
+        return out
+    h = closest_hit(built, origins[todo], dirs[todo], tmax[todo], stats)
+    out[todo] = h.obj < 0
+    return out
+
+
+def radiance(band, origins, dirs, first):
+    """Radiance (n, 3) of the band's n camera rays, whose closest hits are `first`."""
+    built, scene = band.built, band.scene
+    pixels, spp, seed, stats = band.pixels, band.spp, band.seed, band.stats
+    n = len(dirs)
+    rad = np.zeros((n, 3))
+    beta = np.ones((n, 3))
+    eta = np.ones(n)
+    sample_id = np.arange(n)
+    prev_pdf = np.zeros(n)
+    prev_delta = np.ones(n, dtype=bool)  # the camera: emission seen from it is unweighted
+    horizon = np.asarray(scene.background.horizon, dtype=np.float64)
+    zenith = np.asarray(scene.background.zenith, dtype=np.float64)
+    materials, lights = built.materials, built.lights
+    choice = _light_choice(built)
+    cdf, pick = choice if choice is not None else (np.ones(1), np.zeros(max(1, len(lights))))
+    h = first
+    for depth in range(scene.max_depth + 1):
+        k = len(dirs)
+        if k == 0:
+            break
+        if depth > 0:
+            h = closest_hit(built, origins, dirs, np.inf, stats)
+        light, light_t = np.empty(k, dtype=np.int64), np.empty(k)
+        band.each(hit_lights, k, origins, dirs, h.t, lights, light, light_t)
+        band.each(add_emission, k, rad, sample_id, beta, origins, dirs, h.obj, light, light_t,
+                  lights, pick, materials, prev_pdf, prev_delta)
+        ends = np.where(light >= 0, 0, h.obj)  # a light hit is not a miss
+        band.each(add_sky, k, rad, sample_id, beta, dirs, ends, horizon, zenith)
+        idx = np.flatnonzero((h.obj >= 0) & (light < 0))
+        m = len(idx)
+        if m == 0 or depth == scene.max_depth:
+            break
+        if choice is not None:
+            so, sd, st, srgb = np.empty((m, 3)), np.empty((m, 3)), np.empty(m), np.empty((m, 3))
+            band.each(direct_light, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs,
+                      h.offset, materials, lights, cdf, pick, sample_id, pixels, spp, seed,
+                      depth, beta, so, sd, st, srgb)
+            vis = _visible(built, so, sd, st, stats)
+            band.each(add_direct, m, rad, sample_id, idx, srgb, vis)
+        no, nd, nb = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+        ne, npdf = np.empty(m), np.empty(m)
+        ndelta, alive = np.empty(m, dtype=bool), np.empty(m, dtype=bool)
+        band.each(scatter, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs, h.offset,
+                  materials, beta, eta, sample_id, pixels, spp, seed, depth, ROULETTE_DEPTH,
+                  no, nd, nb, ne, npdf, ndelta, alive)
+        origins, dirs, beta, eta = no[alive], nd[alive], nb[alive], ne[alive]
+        prev_pdf, prev_delta = npdf[alive], ndelta[alive]
+        sample_id = sample_id[idx[alive]]
+    return rad

@@ -1,0 +1,328 @@
+"""numba kernels of the path integrator: light sampling and light hits, emission, next-event
+estimation and BSDF-sampled continuation with Russian roulette.
+
+Light radiometry. Point lights (intensity I) and directional lights (irradiance E) are
+delta lights, reached by next-event estimation only. Sphere and rect lights are area
+lights of uniform radiance, chosen so that, seen from afar, they light a surface as the
+Whitted integrator's point-sample average does: a sphere light of radius r has radiance
+I / (pi r^2) (its irradiance at distance d outside it is exactly I / d^2), a rect light
+of area A radiance I / A on both faces. Area lights are not in the accelerator: rays are
+tested against them here (`hit_lights`), so BSDF samples find them and their emission
+is weighted against next-event estimation by the power heuristic.
+
+Every kernel is nogil over items a..b, writes only its items' own outputs (each path
+has one ray: nothing is shared), and draws random numbers from `rng.uniform` keyed by
+the image pixel, sample and a per-bounce dimension from `layout` (DIM_PATH_*).
+"""
+
+import math
+
+import numba
+import numpy as np
+
+from ..layout import (
+    DIM_PATH_DIRECTION,
+    DIM_PATH_FRESNEL,
+    DIM_PATH_LIGHT,
+    DIM_PATH_LIGHT_POINT,
+    DIM_PATH_LOBE,
+    DIM_PATH_ROULETTE,
+    DIM_STRIDE,
+    LIGHT_DIRECTIONAL,
+    LIGHT_EDGE1,
+    LIGHT_EDGE2,
+    LIGHT_KIND,
+    LIGHT_POINT,
+    LIGHT_POS,
+    LIGHT_RADIUS,
+    LIGHT_RECT,
+    LIGHT_RGB,
+    LIGHT_SPHERE,
+    MAT_COLOR,
+    MAT_EMISSION,
+)
+from ..rng import uniform
+from ..vecmath import add, cross, div, dot, face_forward, length, load3, neg, scale, store3, sub
+from .bsdf_kernels import eval_base, frame, lobe_weights, sample
+
+__all__ = ["hit_lights", "add_emission", "direct_light", "add_direct", "scatter",
+           "power_heuristic", "ROULETTE_CAP"]
+
+ROULETTE_CAP = 0.95  # a path survives Russian roulette with at most this probability
+
+
+@numba.njit(cache=True, inline="always")
+def power_heuristic(fa, ga):
+    """Veach's power heuristic (beta 2) weight of the strategy with density fa."""
+    f2 = fa * fa
+    g2 = ga * ga
+    if f2 + g2 <= 0.0:
+        return 0.0
+    return f2 / (f2 + g2)
+
+
+@numba.njit(cache=True, inline="always")
+def _radiance(lights, li):
+    """Emitted radiance of area light li (see the module docstring)."""
+    kind = int(lights[li, LIGHT_KIND])
+    if kind == LIGHT_SPHERE:
+        r = lights[li, LIGHT_RADIUS]
+        k = 1.0 / (math.pi * r * r)
+    else:
+        k = 1.0 / length(cross(load3(lights, li, LIGHT_EDGE1), load3(lights, li, LIGHT_EDGE2)))
+    return scale(load3(lights, li, LIGHT_RGB), k)
+
+
+@numba.njit(cache=True, inline="always")
+def _cone(lights, li, p):
+    """(axis, 1 - cos theta_max) of the cone sphere light li subtends at p; 0 inside."""
+    w = sub(load3(lights, li, LIGHT_POS), p)
+    d2 = dot(w, w)
+    r = lights[li, LIGHT_RADIUS]
+    if d2 <= r * r:
+        return w, 0.0
+    sin2 = r * r / d2
+    return div(w, math.sqrt(d2)), sin2 / (1.0 + math.sqrt(max(0.0, 1.0 - sin2)))
+
+
+@numba.njit(cache=True, inline="always")
+def _intersect_light(lights, li, o, d):
+    """Distance along o + t d to area light li (inf for a miss, a delta light, or a
+    sphere light seen from inside)."""
+    kind = int(lights[li, LIGHT_KIND])
+    c = load3(lights, li, LIGHT_POS)
+    if kind == LIGHT_SPHERE:
+        oc = sub(o, c)
+        r = lights[li, LIGHT_RADIUS]
+        bq = dot(oc, d)
+        cq = dot(oc, oc) - r * r
+        disc = bq * bq - cq
+        if cq <= 0.0 or disc < 0.0:
+            return np.inf
+        t = -bq - math.sqrt(disc)
+        return t if t > 0.0 else np.inf
+    if kind == LIGHT_RECT:
+        e1 = load3(lights, li, LIGHT_EDGE1)
+        e2 = load3(lights, li, LIGHT_EDGE2)
+        nl = cross(e1, e2)
+        denom = dot(nl, d)
+        if denom == 0.0:
+            return np.inf
+        t = dot(nl, sub(c, o)) / denom
+        if not t > 0.0:
+            return np.inf
+        q = sub(add(o, scale(d, t)), c)
+        nn = dot(nl, nl)
+        u = dot(cross(q, e2), nl) / nn
+        v = dot(cross(e1, q), nl) / nn
+        if u < 0.0 or u > 1.0 or v < 0.0 or v > 1.0:
+            return np.inf
+        return t
+    return np.inf
+
+
+@numba.njit(cache=True, inline="always")
+def _light_pdf(lights, li, p, d, t):
+    """Solid-angle density with which `_sample_light` draws direction d from p, whose ray
+    meets area light li at distance t."""
+    if int(lights[li, LIGHT_KIND]) == LIGHT_SPHERE:
+        _, one_minus = _cone(lights, li, p)
+        return 1.0 / (2.0 * math.pi * one_minus) if one_minus > 0.0 else 0.0
+    nl = cross(load3(lights, li, LIGHT_EDGE1), load3(lights, li, LIGHT_EDGE2))
+    area = length(nl)
+    cos_l = abs(dot(nl, d)) / area
+    return t * t / (area * cos_l) if cos_l > 0.0 else 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _sample_light(lights, li, p, u1, u2):
+    """A direction from p towards light li: (wi, distance, incident radiance, solid-angle
+    pdf, delta). Delta lights give their irradiance-per-cosine and pdf 1; pdf 0 means no
+    sample (p inside a sphere light, or edge-on to a rect)."""
+    kind = int(lights[li, LIGHT_KIND])
+    rgb = load3(lights, li, LIGHT_RGB)
+    c = load3(lights, li, LIGHT_POS)
+    if kind == LIGHT_DIRECTIONAL:  # travels along its direction
+        w = neg(c)
+        return div(w, length(w)), np.inf, rgb, 1.0, True
+    if kind == LIGHT_POINT:
+        w = sub(c, p)
+        d2 = dot(w, w)
+        dist = math.sqrt(d2)
+        return div(w, dist), dist, scale(rgb, 1.0 / d2), 1.0, True
+    if kind == LIGHT_SPHERE:  # uniform in the subtended cone (pbrt's Sphere::Sample)
+        axis, one_minus = _cone(lights, li, p)
+        if one_minus <= 0.0:
+            return axis, 0.0, rgb, 0.0, False
+        cos_t = 1.0 - u1 * one_minus
+        sin_t = math.sqrt(max(0.0, 1.0 - cos_t * cos_t))
+        phi = 2.0 * math.pi * u2
+        t, b = frame(axis)
+        wi = add(add(scale(t, sin_t * math.cos(phi)), scale(b, sin_t * math.sin(phi))),
+                 scale(axis, cos_t))
+        w = sub(c, p)
+        bq = dot(w, wi)
+        r = lights[li, LIGHT_RADIUS]
+        disc = max(0.0, r * r - (dot(w, w) - bq * bq))
+        return wi, bq - math.sqrt(disc), _radiance(lights, li), \
+            1.0 / (2.0 * math.pi * one_minus), False
+    # rect: uniform in area, converted to solid angle
+    q = add(add(c, scale(load3(lights, li, LIGHT_EDGE1), u1)),
+            scale(load3(lights, li, LIGHT_EDGE2), u2))
+    w = sub(q, p)
+    dist = length(w)
+    wi = div(w, dist)
+    return wi, dist, _radiance(lights, li), _light_pdf(lights, li, p, wi, dist), False
+
+
+@numba.njit(cache=True, nogil=True)
+def hit_lights(a, b, origins, dirs, t_hit, lights, light, light_t):
+    """For rays a..b: the nearest area light nearer than the ray's closest hit (light[i],
+    -1 for none) and its distance."""
+    for i in range(a, b):
+        o = load3(origins, i, 0)
+        d = load3(dirs, i, 0)
+        best = t_hit[i]
+        k = -1
+        for li in range(lights.shape[0]):
+            t = _intersect_light(lights, li, o, d)
+            if t < best:
+                best = t
+                k = li
+        light[i] = k
+        light_t[i] = best if k >= 0 else np.inf
+
+
+@numba.njit(cache=True, nogil=True)
+def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, light, light_t, lights,
+                 pick, materials, prev_pdf, prev_delta):
+    """radiance[sample_id] += beta * emitted radiance where rays a..b end: an area light,
+    weighted by the power heuristic against next-event estimation unless the previous
+    vertex was a delta lobe or the camera (prev_delta); or a surface's MAT_EMISSION,
+    unweighted, since next-event estimation never samples emissive surfaces."""
+    for i in range(a, b):
+        s = sample_id[i]
+        li = light[i]
+        if li >= 0:
+            le = _radiance(lights, li)
+            w = 1.0
+            if not prev_delta[i]:
+                pl = pick[li] * _light_pdf(lights, li, load3(origins, i, 0),
+                                           load3(dirs, i, 0), light_t[i])
+                w = power_heuristic(prev_pdf[i], pl)
+            for c in range(3):
+                radiance[s, c] += beta[i, c] * le[c] * w
+        elif obj[i] >= 0:
+            m = obj[i]
+            for c in range(3):
+                radiance[s, c] += beta[i, c] * materials[m, MAT_EMISSION + c]
+
+
+@numba.njit(cache=True, inline="always")
+def _pick_light(cdf, u):
+    """Index of the light whose cumulative-probability interval holds u."""
+    last = cdf.shape[0] - 1
+    for k in range(last):
+        if u < cdf[k]:
+            return k
+    return last
+
+
+@numba.njit(cache=True, nogil=True)
+def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, lights,
+                 cdf, pick, sample_id, pixels, spp, seed, bounce, beta, s_orig, s_dir,
+                 s_tmax, s_rgb):
+    """Next-event estimation for hit rays idx[i], i in a..b: one light chosen by power
+    (cdf, pick), one point on it, and the shadow ray plus the unshadowed contribution
+    beta * f cos L / p (power-heuristic weighted for area lights), written at i; tmax 0
+    where there is nothing to trace."""
+    for i in range(a, b):
+        r = idx[i]
+        m = obj[r]
+        s_tmax[i] = 0.0
+        store3(s_rgb, i, 0, (0.0, 0.0, 0.0))
+        store3(s_orig, i, 0, load3(pos, r, 0))
+        store3(s_dir, i, 0, (0.0, 0.0, 1.0))
+        if lobe_weights(materials, m)[0] <= 0.0:
+            continue  # only delta lobes: no light sample can be reflected
+        d = load3(dirs, r, 0)
+        n = face_forward(load3(normal, r, 0), d)
+        ng = face_forward(load3(geo_normal, r, 0), d)
+        pixel = pixels[sample_id[r] // spp]
+        smp = sample_id[r] % spp
+        dim = bounce * DIM_STRIDE
+        li = _pick_light(cdf, uniform(seed, pixel, smp, dim + DIM_PATH_LIGHT))
+        u1 = uniform(seed, pixel, smp, dim + DIM_PATH_LIGHT_POINT)
+        u2 = uniform(seed, pixel, smp, dim + DIM_PATH_LIGHT_POINT + 1)
+        p = load3(pos, r, 0)
+        wi, dist, le, pdf_l, delta = _sample_light(lights, li, p, u1, u2)
+        if pdf_l <= 0.0:
+            continue
+        k, pdf_b = eval_base(materials, m, n, ng, neg(d), wi)
+        if k <= 0.0:
+            continue
+        pl = pick[li] * pdf_l
+        w = 1.0 / pick[li] if delta else power_heuristic(pl, pdf_b) / pl
+        e = k * dot(n, wi) * w
+        for c in range(3):
+            s_rgb[i, c] = beta[r, c] * materials[m, MAT_COLOR + c] * le[c] * e
+        if s_rgb[i, 0] > 0.0 or s_rgb[i, 1] > 0.0 or s_rgb[i, 2] > 0.0:
+            store3(s_orig, i, 0, add(p, scale(ng, offset[r])))
+            store3(s_dir, i, 0, wi)
+            s_tmax[i] = max(dist - offset[r], 0.0) if dist < np.inf else dist
+
+
+@numba.njit(cache=True, nogil=True)
+def add_direct(a, b, radiance, sample_id, idx, s_rgb, visible):
+    """radiance[sample_id[idx[i]]] += s_rgb[i] where shadow ray i reached its light."""
+    for i in range(a, b):
+        if visible[i]:
+            s = sample_id[idx[i]]
+            for c in range(3):
+                radiance[s, c] += s_rgb[i, c]
+
+
+@numba.njit(cache=True, nogil=True)
+def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, beta,
+            eta_scale, sample_id, pixels, spp, seed, bounce, roulette_depth, o_orig, o_dir,
+            o_beta, o_eta, o_pdf, o_delta, alive):
+    """The BSDF-sampled continuation of hit rays idx[i], i in a..b, written at i: origin
+    (offset to the side wi leaves by), direction, throughput, eta scale, pdf and delta
+    flag; alive[i] False where the path ends (absorbed, or lost at Russian roulette,
+    played from bounce `roulette_depth` on with survival min(max beta * eta scale,
+    ROULETTE_CAP), as Mitsuba 3 does)."""
+    for i in range(a, b):
+        r = idx[i]
+        m = obj[r]
+        d = load3(dirs, r, 0)
+        g = load3(geo_normal, r, 0)
+        entering = dot(g, d) < 0.0
+        n = face_forward(load3(normal, r, 0), d)
+        ng = face_forward(g, d)
+        pixel = pixels[sample_id[r] // spp]
+        smp = sample_id[r] % spp
+        dim = bounce * DIM_STRIDE
+        wi, wgt, pdf, delta, eta2 = sample(
+            materials, m, d, n, ng, entering,
+            uniform(seed, pixel, smp, dim + DIM_PATH_LOBE),
+            uniform(seed, pixel, smp, dim + DIM_PATH_FRESNEL),
+            uniform(seed, pixel, smp, dim + DIM_PATH_DIRECTION),
+            uniform(seed, pixel, smp, dim + DIM_PATH_DIRECTION + 1))
+        nb = (beta[r, 0] * wgt[0], beta[r, 1] * wgt[1], beta[r, 2] * wgt[2])
+        ne = eta_scale[r] * eta2
+        top = max(nb[0], max(nb[1], nb[2]))
+        live = top > 0.0
+        if live and bounce >= roulette_depth:
+            q = min(top * ne, ROULETTE_CAP)
+            if uniform(seed, pixel, smp, dim + DIM_PATH_ROULETTE) >= q:
+                live = False
+            else:
+                nb = scale(nb, 1.0 / q)
+        alive[i] = live
+        side = offset[r] if dot(ng, wi) > 0.0 else -offset[r]
+        store3(o_orig, i, 0, add(load3(pos, r, 0), scale(ng, side)))
+        store3(o_dir, i, 0, wi)
+        store3(o_beta, i, 0, nb)
+        o_eta[i] = ne
+        o_pdf[i] = pdf
+        o_delta[i] = delta
