@@ -71,7 +71,7 @@ def frame(n):
     return (1.0 + s * n[0] * n[0] * a, s * b, -s * n[0]), (b, s + n[1] * n[1] * a, -n[1])
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def eval_base(materials, m, n, ng, wo, wi):
     """(k, pdf): the base lobe's BSDF is k * MAT_COLOR (no cosine), and pdf the solid-angle
     density with which `sample` draws wi (lobe choice included). 0, 0 where wi is below
@@ -87,7 +87,7 @@ def eval_base(materials, m, n, ng, wo, wi):
     return wd * keep * INV_PI, (wd / total) * keep * cos_i * INV_PI
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def sample(materials, m, d, n, ng, entering, u_lobe, u_fresnel, u1, u2):
     """Sample wi for incoming direction d: (wi, weight, pdf, delta, eta2).
 

@@ -61,7 +61,7 @@ def power_heuristic(fa, ga):
     return f2 / (f2 + g2)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _radiance(lights, li):
     """Emitted radiance of area light li (see the module docstring)."""
     kind = int(lights[li, LIGHT_KIND])
@@ -85,7 +85,7 @@ def _cone(lights, li, p):
     return div(w, math.sqrt(d2)), sin2 / (1.0 + math.sqrt(max(0.0, 1.0 - sin2)))
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _intersect_light(lights, li, o, d):
     """Distance along o + t d to area light li (inf for a miss, a delta light, or a
     sphere light seen from inside)."""
@@ -121,7 +121,7 @@ def _intersect_light(lights, li, o, d):
     return np.inf
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _light_pdf(lights, li, p, d, t):
     """Solid-angle density with which `_sample_light` draws direction d from p, whose ray
     meets area light li at distance t."""
@@ -134,7 +134,7 @@ def _light_pdf(lights, li, p, d, t):
     return t * t / (area * cos_l) if cos_l > 0.0 else 0.0
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _sample_light(lights, li, p, u1, u2):
     """A direction from p towards light li: (wi, distance, incident radiance, solid-angle
     pdf, delta). Delta lights give their irradiance-per-cosine and pdf 1; pdf 0 means no
