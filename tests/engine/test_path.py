@@ -90,6 +90,22 @@ def test_convex_objects_in_a_uniform_sky():
         assert got == pytest.approx(expect, abs=0.01), mt
 
 
+def test_emissive_implicit_seen_directly():
+    """A black emissive implicit sphere shows exactly its emission (the camera's hit is
+    unweighted); its shadow rays take the implicit branch of the visibility test."""
+    def ball(x, y, z):
+        return fray.sqrt(x * x + y * y + z * z) - 1.0
+    shape = fray.implicit(ball, bounds=((-1.1,) * 3, (1.1,) * 3))
+    mt = fray.Material(color=(0.0, 0.0, 0.0), emission=(0.25, 0.5, 2.0))
+    scene = fray.Scene(fray.look_at((0, 0, 4), (0, 0, 0), fov=20), [fray.obj(shape, mt)],
+                       lights=[fray.point_light((0, 3, 3))], background=BLACK)
+    img = fray.render(scene, 8, 8, spp=2, integrator="path")
+    on = np.asarray(img.alpha) == 1.0
+    assert on.sum() > 10
+    np.testing.assert_allclose(np.asarray(img.beauty)[on], np.broadcast_to(
+        (0.25, 0.5, 2.0), (on.sum(), 3)), rtol=1e-6)
+
+
 def test_deterministic_across_threads_and_seeded():
     """Every feature at once; the image is bit-identical for 1 and 2 threads."""
     mats = [fray.Material(color=(0.7, 0.6, 0.5)), fray.glass(), fray.metal(),
