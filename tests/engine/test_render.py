@@ -363,8 +363,8 @@ def _small_scene():
 
 
 def test_unknown_integrator_is_one_clear_error():
-    with pytest.raises(ValueError, match=r"unknown integrator 'path'; choose from whitted"):
-        fray.render(_small_scene(), 8, 6, integrator="path")
+    with pytest.raises(ValueError, match=r"unknown integrator 'bdpt'; choose from path, whitted"):
+        fray.render(_small_scene(), 8, 6, integrator="bdpt")
 
 
 def test_integrator_is_recorded_and_whitted_is_the_default():

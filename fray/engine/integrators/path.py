@@ -72,6 +72,7 @@ def radiance(band, origins, dirs, first):
     built, scene = band.built, band.scene
     pixels, spp, seed, stats = band.pixels, band.spp, band.seed, band.stats
     n = len(dirs)
+    origins = np.ascontiguousarray(origins)  # one array type for every bounce: one compile
     rad = np.zeros((n, 3))
     beta = np.ones((n, 3))
     eta = np.ones(n)
@@ -94,7 +95,8 @@ def radiance(band, origins, dirs, first):
         band.each(hit_lights, k, origins, dirs, h.t, lights, light, light_t)
         band.each(add_emission, k, rad, sample_id, beta, origins, dirs, h.obj, light, light_t,
                   lights, pick, materials, prev_pdf, prev_delta)
-        ends = np.where(light >= 0, 0, h.obj)  # a light hit is not a miss
+        ends = h.obj.copy()
+        ends[light >= 0] = 0  # a light hit is not a miss
         band.each(add_sky, k, rad, sample_id, beta, dirs, ends, horizon, zenith)
         idx = np.flatnonzero((h.obj >= 0) & (light < 0))
         m = len(idx)
