@@ -285,3 +285,18 @@ def test_energy_conserved():
                 eta = 1 / ior if entering else ior
                 weight[refracted] /= eta * eta
                 assert weight.mean(axis=0).max() <= 1.01, (m, theta, entering)
+
+
+def test_cli_integrator_path(tmp_path):
+    """`fray render --integrator path` renders with it and records it in the EXR."""
+    from fray.cli import main
+
+    scene = tmp_path / "ball.py"
+    scene.write_text("import fray\nfrom fray.geometry.primitives import sphere\n\n\n"
+                     "def scene():\n    return fray.Scene(fray.look_at((0, 0, 4)), "
+                     "[fray.obj(sphere(), fray.matte())],\n"
+                     "                      lights=[fray.point_light((2, 3, 4))])\n")
+    out = tmp_path / "ball.exr"
+    assert main(["render", str(scene), "-o", str(out), "-W", "8", "-H", "6", "--quiet",
+                 "--integrator", "path"]) == 0
+    assert fray.Image.load(out).metadata["integrator"] == "path"
