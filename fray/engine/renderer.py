@@ -99,8 +99,9 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
         interrupted = True
     elapsed = time.perf_counter() - start
     meta = {
-        "renderer": f"fray {__version__}", "integrator": integrator, "spp": spp,
-        "seed": seed, "render_time": round(elapsed, 4), "scene": scene_path or "",
+        "renderer": f"fray {__version__}", "integrator": integrator,
+        "max_depth": scene.max_depth, "spp": spp, "seed": seed,
+        "render_time": round(elapsed, 4), "scene": scene_path or "",
         "rows_done": done_rows, "step_limit_rays": stats.step_limit,
         "nan_rays": stats.nan_rays,
         "texture_nan_hits": getattr(built.texturing, "nan_hits", 0),
