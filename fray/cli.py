@@ -384,6 +384,8 @@ def _memory_limit():
 
 def _mesh(args):
     """`fray mesh`: polygonize every implicit object, write one mesh with normals."""
+    import time
+
     import numpy as np
     from tqdm import tqdm
 
@@ -393,6 +395,7 @@ def _mesh(args):
     from .scene.loader import SceneError, parse_sets
 
     depth = args.depth or (depth_for(args.resolution) if args.resolution else 7)
+    t0 = time.perf_counter()
     try:
         fields, path = load_fields(args.scene, parse_sets(args.sets))
         out = _mesh_output(args, path, ".ply")
@@ -416,7 +419,7 @@ def _mesh(args):
     except (SceneError, PolygonizeError, OSError, ValueError) as e:
         raise CliError(str(e)) from e
     print(f"{out}: {len(v)} vertices, {len(f)} triangles, depth {depth} ({2**depth}^3), "
-          f"{cells} cells, {bar.format_dict['elapsed']:.2f} s", file=sys.stderr)
+          f"{cells} cells, {time.perf_counter() - t0:.2f} s", file=sys.stderr)
     return 0
 
 

@@ -1,11 +1,17 @@
-"""numba kernels of the polygonizer: triangles of the leaf cubes' tetrahedra, cell by cell.
+"""numba kernels of the polygonizer: tetrahedra to triangles, key dedupe, edge roots.
 
 Two passes over the cells (count, then fill at prefix-sum offsets) so the
 cells run in parallel and the output is allocated once.
 """
 
+import math
+
 import numba
 import numpy as np
+
+from fray.expr.kernels import CHUNK, run_points
+
+_GOLDEN = np.int64(-7046029254386353131)  # 0x9E3779B97F4A7C15 as a signed 64-bit int
 
 
 @numba.njit(cache=True, inline="always")
@@ -84,3 +90,89 @@ def fill_triangles(inv, uin, ukeys, upos, tets, edges, cases, offsets, ekey, end
                     ends[k, 1, 0], ends[k, 2, 0] = ends[k, 2, 0], ends[k, 1, 0]
                     ends[k, 1, 1], ends[k, 2, 1] = ends[k, 2, 1], ends[k, 1, 1]
                 k += 1
+
+
+@numba.njit(cache=True)
+def dedupe(keys):
+    """(unique keys in first-seen order, index of each key among them, first position of each):
+    an open-addressing hash, O(n), where np.unique sorts."""
+    n = keys.shape[0]
+    size = 1
+    while size < 2 * n:
+        size *= 2
+    slot_key = np.empty(size, dtype=np.int64)
+    slot_id = np.full(size, -1, dtype=np.int64)
+    inv = np.empty(n, dtype=np.int64)
+    first = np.empty(n, dtype=np.int64)
+    m = 0
+    for i in range(n):
+        k = keys[i]
+        h = k * _GOLDEN  # wraps: a multiplicative hash
+        h = (h ^ (h >> 29)) & (size - 1)
+        while True:
+            if slot_id[h] < 0:
+                slot_id[h] = m
+                slot_key[h] = k
+                first[m] = i
+                inv[i] = m
+                m += 1
+                break
+            if slot_key[h] == k:
+                inv[i] = slot_id[h]
+                break
+            h = (h + 1) & (size - 1)
+    first = first[:m].copy()
+    return keys[first], inv, first
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, out):
+    """Illinois false position on segments p0 (F < 0) -> p1, fused with the tape interpreter.
+
+    A chunk of segments steps together, each step one run of the tape; a
+    non-finite guess or value falls back to bisection for that segment.
+    """
+    n = p0.shape[0]
+    nchunks = (n + CHUNK - 1) // CHUNK
+    for ci in numba.prange(nchunks):
+        s = ci * CHUNK
+        m = min(CHUNK, n - s)
+        regs = np.empty((nregs, CHUNK))
+        buf = np.empty((3, CHUNK))
+        ta = np.zeros(CHUNK)
+        tb = np.ones(CHUNK)
+        fa = np.empty(CHUNK)
+        fb = np.empty(CHUNK)
+        tt = np.empty(CHUNK)
+        last = np.zeros(CHUNK, dtype=np.int8)
+        for k in range(m):
+            fa[k] = f0[s + k]
+            fb[k] = f1[s + k] if math.isfinite(f1[s + k]) else np.nan
+        for it in range(iters + 1):
+            for k in range(m):
+                t = (ta[k] * fb[k] - tb[k] * fa[k]) / (fb[k] - fa[k])
+                if not (t >= ta[k] and t <= tb[k]):  # also NaN
+                    t = 0.5 * (ta[k] + tb[k])
+                tt[k] = t
+                for a in range(3):
+                    buf[a, k] = p0[s + k, a] + t * (p1[s + k, a] - p0[s + k, a])
+            if it == iters:
+                break
+            run_points(code, consts, regs, buf, m)
+            for k in range(m):
+                ft = regs[out_reg, k]
+                if ft < 0:  # the new point replaces a
+                    ta[k] = tt[k]
+                    fa[k] = ft
+                    if last[k] == -1:
+                        fb[k] *= 0.5  # b kept twice: Illinois
+                    last[k] = -1
+                else:
+                    tb[k] = tt[k]
+                    fb[k] = ft if math.isfinite(ft) else np.nan
+                    if last[k] == 1:
+                        fa[k] *= 0.5
+                    last[k] = 1
+        for k in range(m):
+            for a in range(3):
+                out[s + k, a] = buf[a, k]

@@ -17,7 +17,8 @@ import numpy as np
 
 from fray.expr.kernels import eval_points
 
-from .kernels import count_triangles, fill_triangles
+from .kernels import count_triangles, dedupe, fill_triangles
+from .kernels import refine_roots as _refine
 from .octree import _OFFSETS, Level
 
 __all__ = ["TETRAHEDRA", "march", "refine_roots"]
@@ -54,38 +55,11 @@ _CASES = _case_table()
 
 
 def refine_roots(tape, p0, p1, f0, f1, iters=8):
-    """Points on segments p0 (F < 0) -> p1 (F >= 0) where F = 0: Illinois false position.
-
-    Every step is one batched evaluation of all segments; a non-finite value
-    falls back to bisection for that segment.
-    """
-    ta = np.zeros(len(p0))
-    tb = np.ones(len(p0))
-    fa, fb = f0.astype(np.float64).copy(), f1.astype(np.float64).copy()
-    fb = np.where(np.isfinite(fb), fb, np.nan)
-    last = np.zeros(len(p0), dtype=np.int8)  # which end was kept last step (+1 a, -1 b)
-    d = p1 - p0
-
-    def guess():
-        with np.errstate(invalid="ignore", divide="ignore"):
-            t = (ta * fb - tb * fa) / (fb - fa)
-        ok = np.isfinite(t) & (t >= ta) & (t <= tb)
-        return np.where(ok, t, 0.5 * (ta + tb))
-
-    for _ in range(iters):
-        t = guess()
-        ft = eval_points(tape, (p0 + t[:, None] * d).T)[0]
-        inside = ft < 0
-        keep_a = ~inside  # the new point replaces b, a is kept
-        ta = np.where(inside, t, ta)
-        fa = np.where(inside, ft, fa)
-        tb = np.where(inside, tb, t)
-        fb = np.where(inside, fb, np.where(np.isfinite(ft), ft, np.nan))
-        # Illinois: an end kept twice in a row has its value halved, so the bracket shrinks
-        fa = np.where(keep_a & (last == 1), 0.5 * fa, fa)
-        fb = np.where(inside & (last == -1), 0.5 * fb, fb)
-        last = np.where(keep_a, 1, -1).astype(np.int8)
-    return p0 + guess()[:, None] * d
+    """Points on segments p0 (F < 0) -> p1 (F >= 0) where F = 0 (Illinois false position)."""
+    out = np.empty_like(p0)
+    _refine(tape.code, tape.consts, tape.nregs, int(tape.outs[0]),
+            np.ascontiguousarray(p0), np.ascontiguousarray(p1), f0, f1, iters, out)
+    return out
 
 
 def march(tape, leaves: Level, iters=8):
@@ -98,8 +72,8 @@ def march(tape, leaves: Level, iters=8):
     side = 2 ** leaves.n + 1  # lattice corners per axis
     corner_idx = (leaves.idx[:, None, :] + _OFFSETS[None, :, :])  # (m, 8, 3)
     ckey = (corner_idx[..., 0] * side + corner_idx[..., 1]) * side + corner_idx[..., 2]
-    ukeys, inv = np.unique(ckey.ravel(), return_inverse=True)
-    inv = inv.reshape(-1, 8).astype(np.int64)
+    ukeys, inv, _ = dedupe(ckey.ravel())
+    inv = inv.reshape(-1, 8)
     ucorner = np.stack([ukeys // (side * side), (ukeys // side) % side, ukeys % side], -1)
     upos = leaves.origin + ucorner * leaves.h
     uval = eval_points(tape, upos.T)[0]
@@ -114,7 +88,7 @@ def march(tape, leaves: Level, iters=8):
     ekey = np.empty((nf, 3), dtype=np.int64)
     ends = np.empty((nf, 3, 2), dtype=np.int64)
     fill_triangles(inv, uin, ukeys, upos, TETRAHEDRA, _TET_EDGES, _CASES, offsets, ekey, ends)
-    uedge, first, vid = np.unique(ekey.ravel(), return_index=True, return_inverse=True)
+    _, vid, first = dedupe(ekey.ravel())
     a, b = ends.reshape(-1, 2)[first].T
     verts = refine_roots(tape, upos[a], upos[b], uval[a], uval[b], iters)
     return verts, vid.reshape(-1, 3)
