@@ -368,8 +368,8 @@ def _mesh_parser(sub, debug):
     size.add_argument("--depth", type=_positive(int), help="octree depth (default 7)")
     size.add_argument("--resolution", type=_positive(int),
                       help="leaf cells along the box's longest side (rounded up to 2^depth)")
-    m.add_argument("--method", choices=("tetra", "dual"), default="tetra",
-                   help="marching tetrahedra, or dual contouring (sharp CSG edges)")
+    m.add_argument("--method", choices=("tetra",), default="tetra",
+                   help="polygonizer: marching tetrahedra (the only one so far)")
     m.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="pass a parameter to the module's scene() or field() (repeatable)")
     m.add_argument("--quiet", action="store_true", help="no progress bar")

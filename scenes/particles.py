@@ -21,7 +21,7 @@ def _spheres(points, radius, segments=12, rings=6):
     return fray.Mesh(verts, faces, normals, name="particles")
 
 
-def scene(mode="particles", count=1500, depth=7):
+def scene(mode="particles", count=1000, depth=7, iterations=100):
     """mode=particles: the ray-traced screw under `count` particles; mode=mesh: the screw
     as the polygonizer's mesh at `depth` (compare with `fray render screw`)."""
     base = load_scene("screw")[0]
@@ -31,7 +31,7 @@ def scene(mode="particles", count=1500, depth=7):
         mesh = polygonize(field, depth=int(depth), bounds=bounds).mesh("screw mesh")
         objects = [dataclasses.replace(screw, shape=mesh, name="screw mesh")]
     elif mode == "particles":
-        p = particles(field, int(count), iterations=150, bounds=bounds)
+        p = particles(field, int(count), int(iterations), bounds=bounds)
         dots = _spheres(p.points, 0.45 * float(np.median(p.radii)))
         objects = [dataclasses.replace(screw, material=fray.plastic((0.35, 0.3, 0.25))),
                    fray.obj(dots, fray.plastic((0.9, 0.2, 0.15), specular=0.6),

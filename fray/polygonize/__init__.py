@@ -108,8 +108,6 @@ def polygonize(field, depth=None, resolution=None, bounds=None, method="tetra",
         depth = depth_for(resolution)
     if not 0 <= depth <= MAX_DEPTH:
         raise PolygonizeError(f"depth must be in 0..{MAX_DEPTH}, got {depth}")
-    if method not in ("tetra", "dual"):
-        raise PolygonizeError(f"method must be 'tetra' or 'dual', got {method!r}")
     expr, own_bounds, name = field_expr(field)
     if bounds is None:
         bounds = own_bounds
@@ -124,16 +122,13 @@ def polygonize(field, depth=None, resolution=None, bounds=None, method="tetra",
 def polygonize_tapes(tape, gtape, bounds, depth, method="tetra", prune="intervals", start=2,
                      max_bytes=DEFAULT_MAX_BYTES, iters=8, progress=None, name="F") -> Polygons:
     """`polygonize` of compiled value and gradient tapes (what a built scene holds)."""
+    if method != "tetra":
+        raise PolygonizeError(f"method must be 'tetra' (the only one so far), got {method!r}")
     origin, side = root_cube(bounds, depth)
     oc = Octree(tape, origin, side, prune, min(start, depth))
     leaves = consume(oc, depth, max_bytes, progress)
-    cells = sum(lv.count for lv in oc.levels)
-    if method == "dual":
-        from .dual import contour
-
-        verts, faces = contour(tape, leaves)
-    else:
-        verts, faces = march(tape, leaves, iters)
+    cells = 8 ** oc.start + 8 * sum(lv.count for lv in oc.levels[:-1])
+    verts, faces = march(tape, leaves, iters)
     if len(faces) == 0:
         lo, hi = origin, origin + side
         return Polygons(np.zeros((0, 3)), np.zeros((0, 3), np.int64), np.zeros((0, 3)),
