@@ -44,13 +44,16 @@ SDF_SCRIPT = r"""
 import json, sys, time
 import numpy as np
 from sdf import box, sphere
+from sdf.mesh import _estimate_bounds
 shapes = {"sphere": sphere(1.0), "box-minus-sphere": box(2.0) - sphere(1.25)}
 out = {}
 for name, s in shapes.items():
     s.generate(verbose=False)  # warm-up
     t = time.perf_counter()
     pts = np.array(s.generate(verbose=False))
-    out[name] = time.perf_counter() - t
+    (x0, y0, z0), (x1, y1, z1) = _estimate_bounds(s)
+    step = ((x1 - x0) * (y1 - y0) * (z1 - z0) / 2**22) ** (1 / 3)  # as generate() does
+    out[name] = (time.perf_counter() - t, step)
     np.save(sys.argv[1] + "/" + name + ".npy", pts)
 print(json.dumps(out))
 """
@@ -93,6 +96,12 @@ def _skimage(expr, bounds, n):
         return v + origin, f
 
     return _best(run, 1)
+
+
+def p_cell(field, depth):
+    """fray's leaf cell side at `depth` for a field's derived box."""
+    expr, _, _ = field_expr(field)
+    return root_cube(fray.fields.derive_bounds(expr), depth)[1] / 2**depth
 
 
 def _row(label, t, ntri, err, cells=None):
@@ -142,15 +151,20 @@ def _sdf(repeat):
         for name, field in shapes.items():
             expr, _, _ = field_expr(field)
             print(f"{name} (sdf's 2^22 samples):")
+            depths = (7,)
             if sdf_times:
                 pts = np.load(Path(tmp) / f"{name}.npy")
-                _row("sdf (sdfcad) generate", sdf_times[name], len(pts) // 3,
+                t, step = sdf_times[name]
+                _row(f"sdf (sdfcad) generate, cell {step:.4f}", t, len(pts) // 3,
                      _distance(expr, pts))
-            # sdf's cells here are about 1/160 of the box (2^22 samples = 161^3);
-            # fray's leaves are 1/128 of it at depth 7, 1/256 at depth 8
-            for depth in (7, 8):
+                # fray at the depth whose leaf cell is nearest to sdf's, and one finer
+                _, side = root_cube(fray.fields.derive_bounds(expr), 8)
+                d = int(round(np.log2(side / step)))
+                depths = (d, d + 1)
+            for depth in depths:
                 t, p = _best(lambda f=field, d=depth: polygonize(f, depth=d), repeat)
-                _row(f"fray lazy octree, tetra, depth {depth}", t, len(p.faces),
+                _row(f"fray octree, depth {depth}, cell {p_cell(field, depth):.4f}", t,
+                     len(p.faces),
                      _distance(expr, p.vertices), p.cells)
 
 

@@ -46,12 +46,17 @@ def fill_triangles(inv, uin, ukeys, upos, tets, edges, cases, offsets, ekey, end
     m = inv.shape[0]
     for c in numba.prange(m):
         k = offsets[c]
+        if offsets[c + 1] == k:
+            continue
+        cin = np.empty(3)
+        cout = np.empty(3)
+        mid = np.empty((3, 3))
         for t in range(6):
             mask = _tet_mask(inv, uin, tets, c, t)
             if mask == 0 or mask == 15:
                 continue
-            cin = np.zeros(3)
-            cout = np.zeros(3)
+            cin[:] = 0.0
+            cout[:] = 0.0
             nin = 0
             for v in range(4):
                 g = inv[c, tets[t, v]]
@@ -68,7 +73,6 @@ def fill_triangles(inv, uin, ukeys, upos, tets, edges, cases, offsets, ekey, end
             for j in range(2):
                 if cases[mask, j, 0] < 0:
                     break
-                mid = np.empty((3, 3))
                 for q in range(3):
                     e = cases[mask, j, q]
                     la, lb = tets[t, edges[e, 0]], tets[t, edges[e, 1]]

@@ -16,8 +16,8 @@ def bucket(pos, origin, cell, dims):
     n = pos.shape[0]
     ncell = dims[0] * dims[1] * dims[2]
     key = np.empty(n, dtype=np.int64)
+    c = np.empty(3, dtype=np.int64)
     for i in range(n):
-        c = np.empty(3, dtype=np.int64)
         for a in range(3):
             c[a] = min(max(int((pos[i, a] - origin[a]) / cell), 0), dims[a] - 1)
         key[i] = (c[0] * dims[1] + c[1]) * dims[2] + c[2]
