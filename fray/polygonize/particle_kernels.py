@@ -10,6 +10,16 @@ import numba
 import numpy as np
 
 
+@numba.njit(cache=True, inline="always")
+def _around(pos, i, origin, cell, dims):
+    """The ranges of grid cells (x0, x1, y0, y1, z0, z1) next to particle i's own."""
+    cx = min(max(int((pos[i, 0] - origin[0]) / cell), 0), dims[0] - 1)
+    cy = min(max(int((pos[i, 1] - origin[1]) / cell), 0), dims[1] - 1)
+    cz = min(max(int((pos[i, 2] - origin[2]) / cell), 0), dims[2] - 1)
+    return (max(cx - 1, 0), min(cx + 2, dims[0]), max(cy - 1, 0), min(cy + 2, dims[1]),
+            max(cz - 1, 0), min(cz + 2, dims[2]))
+
+
 @numba.njit(cache=True)
 def bucket(pos, origin, cell, dims):
     """(order, start): particles sorted by cell, and each cell's first index (size cells+1)."""
@@ -47,12 +57,10 @@ def repulse(pos, sigma, origin, cell, dims, order, start, vel, energy, dsigma):
         e = 0.0
         de = 0.0
         vx = vy = vz = 0.0
-        ci = np.empty(3, dtype=np.int64)
-        for a in range(3):
-            ci[a] = min(max(int((pos[i, a] - origin[a]) / cell), 0), dims[a] - 1)
-        for gx in range(max(ci[0] - 1, 0), min(ci[0] + 2, dims[0])):
-            for gy in range(max(ci[1] - 1, 0), min(ci[1] + 2, dims[1])):
-                for gz in range(max(ci[2] - 1, 0), min(ci[2] + 2, dims[2])):
+        x0, x1, y0, y1, z0, z1 = _around(pos, i, origin, cell, dims)
+        for gx in range(x0, x1):
+            for gy in range(y0, y1):
+                for gz in range(z0, z1):
                     k = (gx * dims[1] + gy) * dims[2] + gz
                     for s in range(start[k], start[k + 1]):
                         j = order[s]
@@ -85,12 +93,10 @@ def nearest(pos, origin, cell, dims, order, start):
     out = np.empty(n)
     for i in numba.prange(n):
         best = np.inf
-        ci = np.empty(3, dtype=np.int64)
-        for a in range(3):
-            ci[a] = min(max(int((pos[i, a] - origin[a]) / cell), 0), dims[a] - 1)
-        for gx in range(max(ci[0] - 1, 0), min(ci[0] + 2, dims[0])):
-            for gy in range(max(ci[1] - 1, 0), min(ci[1] + 2, dims[1])):
-                for gz in range(max(ci[2] - 1, 0), min(ci[2] + 2, dims[2])):
+        x0, x1, y0, y1, z0, z1 = _around(pos, i, origin, cell, dims)
+        for gx in range(x0, x1):
+            for gy in range(y0, y1):
+                for gz in range(z0, z1):
                     k = (gx * dims[1] + gy) * dims[2] + gz
                     for s in range(start[k], start[k + 1]):
                         j = order[s]
