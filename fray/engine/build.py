@@ -89,7 +89,9 @@ def _check_memory(n_quadrics: int) -> None:
                           f"{need / 2**30:.1f} GiB to build, {free / 2**30:.1f} GiB is free")
 
 
-def _world_implicit(shape: Implicit, m, name):
+def world_implicit(shape: Implicit, m, name):
+    """The implicit object in world space: its field traced and composed with M^-1 (a
+    substitution on the DAG), with its box; what the tracer and the polygonizer use."""
     expr = trace_scalar(shape.field)
     bounds = shape.bounds or getattr(shape.field, "bounds", None)
     if not np.allclose(m, np.eye(4)):
@@ -194,7 +196,7 @@ def build(scene, threads=None) -> BuiltScene:
         elif isinstance(shape, Implicit) or callable(shape):
             imp = shape if isinstance(shape, Implicit) else Implicit(shape)
             try:
-                implicits.append(_world_implicit(imp, np.eye(4) if m is None else m, label))
+                implicits.append(world_implicit(imp, np.eye(4) if m is None else m, label))
             except (TypeError, ValueError) as e:
                 raise type(e)(f"{label}: {e}") from None
             imp_ids.append(oid)
