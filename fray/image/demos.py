@@ -1,5 +1,5 @@
 """The image-processing gallery of the README, reproducible:
-``python -m fray.image.demos renders/gallery`` renders the scenes it needs, runs each
+``python -m fray.image.demos renders/gallery [CACHE]`` renders the scenes it needs, runs each
 demo and writes its PNGs, printing the numbers the README quotes.
 
 - filter chain on the showcase render (Gaussian, unsharp, Sobel edges, median, bilateral)
@@ -36,7 +36,7 @@ def marble(frequency: float = 3.0, turbulence: float = 1.5, octaves: int = 4):
             f = 2.0**o
             t = t + fray.abs(fray.noise(x * 2.0 * f, y * 2.0 * f, 0.5)) / f
         v = 0.5 + 0.5 * fray.sin(frequency * x * np.pi + turbulence * np.pi * t)
-        return fray.image.rgb(0.25 + 0.7 * v, 0.22 + 0.66 * v, 0.2 + 0.55 * v)
+        return fray.image.rgb((0.25 + 0.7 * v, 0.22 + 0.66 * v, 0.2 + 0.55 * v))
     return img
 
 
@@ -116,11 +116,23 @@ def _side_by_side(*imgs):
     return np.concatenate(parts[:-1], axis=1)
 
 
-def gallery(folder: str | Path) -> None:
-    """Write every demo's PNG into `folder` and print its numbers."""
+def _cached(cache, name, *args, **kw):
+    """render_scene, kept as an EXR in `cache` (None: always render)."""
+    if cache is None:
+        return render_scene(name, *args, **kw)
+    path = Path(cache) / f"{name}{'' if kw.get('ground', True) else '_alone'}.exr"
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        render_scene(name, *args, **kw).save(path, preview=False)
+    return fray.Image.load(path)
+
+
+def gallery(folder: str | Path, cache: str | Path | None = None) -> None:
+    """Write every demo's PNG into `folder` and print its numbers (renders kept in
+    `cache` if given, so a second run only redoes the processing)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    show = render_scene("showcase", 320, 240, spp=4)
+    show = _cached(cache, "showcase", 320, 240, spp=4)
     b = show.beauty
     chain = unsharp(gaussian(b, 1.0), 2.0, 1.0)
     edges = gradient_magnitude(b.mean(axis=2), "scharr")
@@ -146,7 +158,7 @@ def gallery(folder: str | Path) -> None:
     for name, s, o in (("marble", sample, out), ("gravel", gravel, gout)):
         ks = band_distances(o, s, default_levels(s.shape, o.shape))
         print(f"synth {name}: band KS distances max {max(ks):.3f}, mean {np.mean(ks):.3f}")
-    obj = render_scene("bump_union", 240, 180, spp=4, ground=False)
+    obj = _cached(cache, "bump_union", 240, 180, spp=4, ground=False)
     init, contour, dist = snake_demo(obj)
     write_png(folder / "imageproc_snake.png",
               _draw(_draw(obj.beauty, init, (0.2, 0.4, 1.0)), contour, (1.0, 0.1, 0.1)))
@@ -155,4 +167,5 @@ def gallery(folder: str | Path) -> None:
 
 
 if __name__ == "__main__":
-    gallery(sys.argv[1] if len(sys.argv) > 1 else "renders/gallery")
+    gallery(sys.argv[1] if len(sys.argv) > 1 else "renders/gallery",
+            sys.argv[2] if len(sys.argv) > 2 else None)

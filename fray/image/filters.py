@@ -16,14 +16,19 @@ Every filter treats channels independently and never mixes them.
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import ndimage
 
 from .core import ImageError
 
+if TYPE_CHECKING:
+    from ..engine.image import Image
+
 __all__ = [
-    "BORDER_MODES", "as_array", "convolve", "separable", "box_kernel", "gaussian_kernel",
+    "BORDER_MODES", "as_array", "load_image", "convolve", "separable", "box_kernel",
+    "gaussian_kernel",
     "binomial_kernel", "box", "gaussian", "binomial", "unsharp", "sobel", "scharr",
     "gradient_magnitude", "laplacian", "median", "bilateral",
 ]
@@ -52,6 +57,26 @@ def as_array(img) -> np.ndarray:
     if a.dtype == np.float64:
         return a
     return a.astype(np.float32)
+
+
+def load_image(path) -> Image:
+    """A file as a fray.Image: an EXR with its alpha and AOVs (any EXR with R, G, B, or
+    a single channel), a PNG/JPEG/... linear-decoded, grey repeated to RGB."""
+    from ..engine.image import Image
+    from ..io.exr import ExrError
+    from .raster import load_raster
+
+    try:
+        if str(path).lower().endswith(".exr"):
+            try:
+                return Image.load(path)
+            except ExrError as e:
+                if "no channel" not in str(e):
+                    raise
+        data = load_raster(path).astype(np.float32)
+    except (OSError, ValueError) as e:
+        raise ImageError(str(e)) from None
+    return Image(np.repeat(data, 3, axis=2) if data.shape[2] == 1 else data[..., :3])
 
 
 def _mode(mode: str) -> str:
