@@ -479,6 +479,9 @@ def _snake_parser(sub, debug):
     s.add_argument("--alpha", type=float, default=0.05, help="elasticity")
     s.add_argument("--beta", type=float, default=0.05, help="rigidity")
     s.add_argument("--sigma", type=_positive(float), default=2.0, help="edge-map blur")
+    s.add_argument("--balloon", type=float, default=0.0,
+                   help="pressure along the normal: < 0 shrinks onto an object from far "
+                        "outside (try -0.2), > 0 inflates")
     s.add_argument("--iterations", type=_positive(int), default=1000)
     s.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -513,7 +516,8 @@ def _snake(args):
         cx, cy, r = _circle(args.init, img.width, img.height)
         bar, progress = _progress_bar(args.iterations, "snake", args.quiet)
         contour = snake(img.beauty, circle_contour(cx, cy, r, args.points), alpha=args.alpha,
-                        beta=args.beta, sigma=args.sigma, iterations=args.iterations,
+                        beta=args.beta, sigma=args.sigma, balloon=args.balloon,
+                        iterations=args.iterations,
                         progress=progress)
         points = " ".join(f"{x:.2f},{y:.2f}" for x, y in contour)
         with atomic_write(out) as tmp:

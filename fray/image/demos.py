@@ -21,7 +21,7 @@ import fray
 from ..io.png import write_png
 from .filters import bilateral, gaussian, gradient_magnitude, median, unsharp
 from .segment import clean, hue_mask, id_mask, iou
-from .snakes import circle_contour, snake
+from .snakes import circle_contour, resample, snake
 from .synthesis import band_distances, default_levels, synthesize
 
 __all__ = ["marble", "render_scene", "segmentation_demo", "silhouette_distance", "snake_demo"]
@@ -63,24 +63,31 @@ def segmentation_demo(image) -> dict:
     return out
 
 
-def silhouette_distance(contour, alpha) -> float:
-    """Mean distance in pixels from the contour's points to the A channel's 0.5 edge."""
+def silhouette_distance(contour, alpha) -> tuple[float, float]:
+    """Mean distances in pixels between the contour and the A channel's 0.5 edge: from
+    the contour's points to the edge, and from the edge's pixels to the contour (the
+    second catches a contour that hugs only part of the edge)."""
     from scipy import ndimage
 
     inside = np.asarray(alpha) >= 0.5
     edge = inside ^ ndimage.binary_erosion(inside)
     dist = ndimage.distance_transform_edt(~edge)
-    pts = np.asarray(contour)
-    return float(np.mean(ndimage.map_coordinates(dist, [pts[:, 1], pts[:, 0]], order=1)))
+    pts = resample(np.asarray(contour), 4 * len(contour))
+    to_edge = float(np.mean(ndimage.map_coordinates(dist, [pts[:, 1], pts[:, 0]], order=1)))
+    ey, ex = np.nonzero(edge)
+    back = np.min(np.hypot(ex[:, None] - pts[None, :, 0], ey[:, None] - pts[None, :, 1]), axis=1)
+    return to_edge, float(back.mean())
 
 
-def snake_demo(image, n: int = 120):
-    """The snake from a circle around the whole frame onto the render's silhouette."""
+def snake_demo(image, n: int = 160):
+    """The snake from a circle around the whole frame, shrunk by a weak balloon onto the
+    render's silhouette (colour edges, GVF)."""
     h, w = image.alpha.shape
     init = circle_contour(w / 2, h / 2, 0.48 * min(w, h) + 0.2 * abs(w - h), n)
     init[:, 0] = np.clip(init[:, 0], 2, w - 3)
     init[:, 1] = np.clip(init[:, 1], 2, h - 3)
-    contour = snake(image.beauty, init, alpha=0.02, beta=0.02, sigma=1.5)
+    contour = snake(image.beauty, init, alpha=0.02, beta=0.02, sigma=1.0, force=2.0,
+                    balloon=-0.05)
     return init, contour, silhouette_distance(contour, image.alpha)
 
 
@@ -92,15 +99,14 @@ def _overlay(rgb, masks_colours):
 
 
 def _draw(rgb, contour, colour):
-    """The closed polygon drawn one pixel wide (dense samples along each edge)."""
+    """The closed polygon drawn two pixels wide (dense samples along each edge)."""
     out = np.array(rgb, dtype=np.float32)
     h, w = out.shape[:2]
     c = np.vstack([contour, contour[:1]])
     for p, q in zip(c[:-1], c[1:], strict=True):
         for t in np.linspace(0, 1, int(np.hypot(*(q - p))) * 2 + 2):
-            x, y = np.rint(p + t * (q - p)).astype(int)
-            if 0 <= x < w and 0 <= y < h:
-                out[y, x] = colour
+            x, y = np.floor(p + t * (q - p)).astype(int)
+            out[max(y, 0):min(y + 2, h), max(x, 0):min(x + 2, w)] = colour
     return out
 
 
@@ -160,10 +166,11 @@ def gallery(folder: str | Path, cache: str | Path | None = None) -> None:
         print(f"synth {name}: band KS distances max {max(ks):.3f}, mean {np.mean(ks):.3f}")
     obj = _cached(cache, "bump_union", 240, 180, spp=4, ground=False)
     init, contour, dist = snake_demo(obj)
-    write_png(folder / "imageproc_snake.png",
-              _draw(_draw(obj.beauty, init, (0.2, 0.4, 1.0)), contour, (1.0, 0.1, 0.1)))
-    print(f"snake: mean distance to the A channel's edge {dist:.2f} px over {len(contour)} "
-          "points")
+    write_png(folder / "imageproc_snake.png", _side_by_side(
+        _draw(_draw(obj.beauty, init, (0.2, 0.4, 1.0)), contour, (1.0, 0.05, 0.05)),
+        _draw(np.repeat(obj.alpha[..., None], 3, axis=2) * 0.6, contour, (1.0, 0.05, 0.05))))
+    print(f"snake: {len(contour)} points, mean distance contour -> A channel's edge "
+          f"{dist[0]:.2f} px, edge -> contour {dist[1]:.2f} px")
 
 
 if __name__ == "__main__":

@@ -31,9 +31,12 @@ def _grey(img) -> np.ndarray:
 
 
 def edge_map(img, sigma: float = 2.0) -> np.ndarray:
-    """|grad(G_sigma * I)|^2 scaled to [0, 1]: large on edges."""
-    gx, gy = sobel(gaussian(_grey(img), sigma, mode="nearest"), mode="nearest")
+    """|grad(G_sigma * I)|^2 summed over the channels, scaled to [0, 1]: large on edges,
+    also where only the hue changes (an orange object against a pale sky)."""
+    a = as_array(img).astype(np.float64)
+    gx, gy = sobel(gaussian(a, sigma, mode="nearest"), mode="nearest")
     e = gx * gx + gy * gy
+    e = e.sum(axis=2) if e.ndim == 3 else e
     top = e.max()
     return e / top if top > 0 else e
 
@@ -84,20 +87,33 @@ def _internal_inverse(n, alpha, beta, tau):
     return np.linalg.inv(np.eye(n) + tau * a)
 
 
+def _outward_normals(v):
+    """Unit normals pointing out of the closed polygon, whichever way it runs."""
+    t = np.roll(v, -1, axis=0) - np.roll(v, 1, axis=0)
+    area2 = np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
+    n = np.stack([t[:, 1], -t[:, 0]], axis=1) * np.sign(area2)
+    return n / np.maximum(np.hypot(n[:, 0], n[:, 1]), 1e-12)[:, None]
+
+
 def snake(img, init, alpha: float = 0.05, beta: float = 0.05, tau: float = 1.0,
           sigma: float = 2.0, mu: float = 0.2, gvf_iterations: int = 200,
-          iterations: int = 1000, force: float = 1.0, resample_every: int = 20,
-          tol: float = 1e-2,
+          iterations: int = 1000, force: float = 1.0, balloon: float = 0.0,
+          resample_every: int = 20, tol: float = 1e-2,
           progress: Callable[[int, int], None] | None = None) -> np.ndarray:
     """The contour (n, 2) of (x, y) pixel points the snake `init` settles into on `img`.
 
-    `force` scales the GVF (normalised to unit maximum); the points are re-spaced along
-    the curve every `resample_every` steps; stops when no point moves more than `tol`.
+    `force` scales the GVF (normalised to unit maximum); `balloon` adds Cohen's pressure
+    along the normal (> 0 inflates, < 0 shrinks: pulls a snake started far outside an
+    object in, past the GVF's reach, until an edge stronger than it stops it). The
+    points are re-spaced along the curve every `resample_every` steps; it stops when no
+    point moves more than `tol` pixels in a step.
     """
     a = _grey(img)
     v = np.asarray(init, dtype=np.float64)
     if v.ndim != 2 or v.shape[1] != 2:
         raise ImageError(f"a contour is an (n, 2) array of (x, y) points, got {v.shape}")
+    if not np.isfinite(balloon):
+        raise ImageError(f"snake balloon must be a finite number, got {balloon}")
     for name, val in (("alpha", alpha), ("beta", beta), ("tau", tau), ("force", force)):
         if not (np.isfinite(val) and val >= 0) or (name == "tau" and val == 0):
             raise ImageError(f"snake {name} must be a finite number >= 0, got {val}")
@@ -111,7 +127,10 @@ def snake(img, init, alpha: float = 0.05, beta: float = 0.05, tau: float = 1.0,
         coords = [v[:, 1], v[:, 0]]
         fx = ndimage.map_coordinates(u, coords, order=1, mode="nearest")
         fy = ndimage.map_coordinates(w, coords, order=1, mode="nearest")
-        new = inv @ (v + tau * np.stack([fx, fy], axis=1))
+        ext = np.stack([fx, fy], axis=1)
+        if balloon:
+            ext += balloon * _outward_normals(v)
+        new = inv @ (v + tau * ext)
         new[:, 0] = np.clip(new[:, 0], 0, wd - 1)
         new[:, 1] = np.clip(new[:, 1], 0, h - 1)
         moved = np.abs(new - v).max()  # before re-spacing, which slides points along

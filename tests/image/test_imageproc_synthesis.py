@@ -103,6 +103,18 @@ def test_snake_converges_to_a_disc(r0):
     assert done and done[-1] < 1000  # stopped on convergence
 
 
+def test_a_balloon_brings_a_far_snake_in():
+    y, x = np.mgrid[0:90, 0:90]
+    img = ((x - 45) ** 2 + (y - 45) ** 2 <= 16**2).astype(np.float32)
+    true_r = np.sqrt(img.sum() / np.pi)
+    init = circle_contour(45, 45, 42, 80)  # 26 pixels out, past a short GVF's reach
+    kw = dict(alpha=0.002, beta=0.002, gvf_iterations=30)
+    far = snake(img, init, **kw)
+    assert np.hypot(far[:, 0] - 45, far[:, 1] - 45).min() > 40
+    c = snake(img, init, balloon=-0.2, **kw)
+    assert np.abs(np.hypot(c[:, 0] - 45, c[:, 1] - 45) - true_r).max() < 1.0
+
+
 def test_resample_spaces_points_evenly():
     square = np.array([[0, 0], [4, 0], [4, 1], [4, 4], [0, 4]], float)
     pts = resample(square, 8)
