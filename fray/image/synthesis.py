@@ -65,7 +65,7 @@ def match_histogram(values, target) -> np.ndarray:
     target's values, permuted."""
     v = np.asarray(values)
     t = np.sort(np.asarray(target, dtype=v.dtype).ravel())
-    order = np.argsort(v, axis=None, kind="stable")
+    order = np.argsort(v, axis=None)  # introsort: deterministic, faster than stable
     n, m = order.size, t.size
     if n == m:
         new = t
