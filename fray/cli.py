@@ -370,16 +370,22 @@ def _progress_bar(total, desc, quiet):
     return bar, progress
 
 
-def _filter_parser(sub, debug):
-    from .image.chain import describe_ops
+# fray.image.chain.describe_ops(), written out so that building the parser does not
+# import scipy (half a second on every command); a test keeps the two equal.
+_FILTER_OPS = ("box:size; gaussian:sigma; binomial:order; unsharp:sigma,amount; sobel; "
+               "scharr; laplacian; median:size; bilateral:sigma_space,sigma_range; "
+               "erode:radius; dilate:radius; open:radius; close:radius; gradient:radius; "
+               "tophat:radius")
 
+
+def _filter_parser(sub, debug):
     f = sub.add_parser("filter", help="apply a chain of image filters to an EXR or PNG "
                        "(float EXR out, PNG preview)", parents=[debug])
     f.add_argument("input", help="an .exr (alpha and AOVs kept) or a PNG/JPEG (linearised)")
     f.add_argument("-o", "--output", type=_output, required=True, help="output .exr")
     f.add_argument("--op", dest="ops", action="append", default=[], metavar="NAME:ARGS",
                    help="a filter, applied in order (repeatable); add ',mode=wrap' etc. for "
-                        f"the border. Ops: {describe_ops()}")
+                        f"the border. Ops: {_FILTER_OPS}")
 
 
 def _filter(args):

@@ -87,6 +87,18 @@ def test_bad_input_is_one_line(capsys, tmp_path, render_exr, argv, needle):
     assert needle in run_bad(capsys, tmp_path, argv)
 
 
+def test_help_lists_the_op_table_and_the_parser_stays_light():
+    import subprocess
+
+    from fray.cli import _FILTER_OPS
+    from fray.image.chain import describe_ops
+
+    assert _FILTER_OPS == describe_ops()
+    code = "import sys, fray.cli; fray.cli._parser(); print('scipy.ndimage' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout.strip() == "False", out.stderr
+
+
 def test_unreadable_file(capsys, tmp_path):
     junk = tmp_path / "junk.exr"
     junk.write_bytes(b"not an image at all")
