@@ -691,3 +691,44 @@ def test_fuzz_output_names(capsys, tmp_path_factory, name):
         assert rc == 2, err
         one_error_line(err)
         assert made == []
+
+
+# -- what the build and the Python API refuse (issue 11's last cases) ----------------------
+
+
+def _objects_scene(objects):
+    return ("import fray\n"
+            "from fray.geometry.primitives import plane, sphere\n\n\n"
+            "def scene():\n"
+            "    return fray.Scene(camera=fray.look_at((0, 1, 4), (0, 0.4, 0), fov=40),\n"
+            f"                      objects=[{objects}],\n"
+            "                      lights=[fray.point_light((2, 4, 3), intensity=20.0)])\n")
+
+
+def test_object_without_a_material_names_it(capsys, tmp_path):
+    scene = write(tmp_path, "nomat.py", _objects_scene(
+        "fray.Object(sphere((0, 0.5, 0), 0.5), None, name='ball')"))
+    assert main(args(scene, tmp_path / "out.exr")) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "ball" in line and "fray.Material" in line and "NoneType" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["nomat.py"]
+
+
+@pytest.mark.parametrize("size", ["1e19", "1e39"])
+def test_far_geometry_is_refused_not_lost(capsys, tmp_path, size):
+    scene = write(tmp_path, "far.py", _objects_scene(
+        "fray.obj(sphere((0, 0.5, 0), 0.5), fray.matte()), "
+        f"fray.obj(plane((0, 1, 0), -1.0, size={size}), fray.matte(), name='floor')"))
+    assert main(args(scene, tmp_path / "out.exr")) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "floor" in line and "beyond fray's range" in line and "fray.shapes.plane" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["far.py"]
+
+
+@pytest.mark.parametrize("seed", [2**64, -1, 1.5])
+def test_render_api_refuses_a_seed_it_cannot_hash(seed):
+    from fray.scene.loader import load_scene
+
+    scene, _ = load_scene("showcase")
+    with pytest.raises(ValueError, match="seed"):
+        fray.render(scene, 8, 6, seed=seed)

@@ -17,8 +17,10 @@ from ..expr.node import substitute
 from ..expr.trace import X, Y, Z
 from ..geometry.mesh import Mesh
 from ..scene.lights import DirectionalLight, PointLight, RectLight, SphereLight
+from ..scene.materials import Material
 from ..scene.objects import Implicit, Object
 from ..scene.transform import transform_box
+from ..scene.values import MAX_COORDINATE
 from ..shapes import ANALYTIC
 from . import layout as L
 from . import quadric_layout as ql
@@ -158,6 +160,18 @@ def _light_row(li):
     return row
 
 
+def _in_range(mesh, label):
+    """The mesh, if Embree's float32 frame can hold it: beyond MAX_COORDINATE a vertex
+    would shift every other object's precision (or, past float32's range, hide them)."""
+    if mesh.n_vertices:
+        far = float(np.abs(mesh.vertices).max())
+        if not far <= MAX_COORDINATE:
+            raise ValueError(f"{label}: mesh vertices reach {far:.3g}, beyond fray's range of "
+                             f"{MAX_COORDINATE:.0e} from the origin (for an endless floor use "
+                             "fray.shapes.plane, an exact half-space)")
+    return mesh
+
+
 def _world(mesh, m):
     return mesh if m is None or np.allclose(m, np.eye(4)) else mesh.transformed(m)
 
@@ -176,6 +190,9 @@ def build(scene, threads=None) -> BuiltScene:
         mt = o.material
         k = mat_of.get(id(mt))
         if k is None:
+            if not isinstance(mt, Material):
+                raise TypeError(f"{o.name or path(objects, stack)}: material must be a "
+                                f"fray.Material, got {type(mt).__name__}")
             k = mat_of[id(mt)] = len(mat_list)
             mat_list.append(mt)
         mat_idx.append(k)
@@ -188,10 +205,10 @@ def build(scene, threads=None) -> BuiltScene:
             continue
         label = o.name or path(objects, stack)
         if isinstance(shape, Mesh):
-            meshes.append(_world(shape, m))
+            meshes.append(_in_range(_world(shape, m), label))
             mesh_ids.append(oid)
         elif hasattr(shape, "closed") and hasattr(shape, "s_range"):  # a parametric Surface
-            meshes.append(_world(_tessellate(o), m))
+            meshes.append(_in_range(_world(_tessellate(o), m), label))
             mesh_ids.append(oid)
         elif isinstance(shape, Implicit) or callable(shape):
             imp = shape if isinstance(shape, Implicit) else Implicit(shape)

@@ -35,10 +35,13 @@ class RenderInterrupted(Exception):
         self.image = image
 
 
-def _check_size(width, height, spp):
+def _check_size(width, height, spp, seed=0):
     for name, v in (("width", width), ("height", height), ("spp", spp)):
         if not isinstance(v, int | np.integer) or isinstance(v, bool) or v <= 0:
             raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    if not isinstance(seed, int | np.integer) or isinstance(seed, bool) or \
+            not 0 <= seed < 2**64:
+        raise ValueError(f"seed must be a whole number in 0..2**64-1, got {seed!r}")
     if width * height > 64_000_000:
         raise ValueError(f"image of {width}x{height} pixels is too large (max 64 Mpixels)")
 
@@ -66,7 +69,7 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     `progress(done_rows, total_rows)` is called after each band. `integrator` names one
     of `integrators.INTEGRATORS`.
     """
-    _check_size(width, height, spp)
+    _check_size(width, height, spp, seed)
     shade = get_integrator(integrator)
     start = time.perf_counter()
     if threads is not None:
