@@ -62,6 +62,16 @@ def _exposure(s):
         raise argparse.ArgumentTypeError(str(e)) from None
 
 
+def _threshold(s):
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {s!r}") from None
+    if not v >= 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {s}")
+    return v
+
+
 def _output(s):
     if not s:
         raise argparse.ArgumentTypeError("the output file name is empty")
@@ -91,6 +101,12 @@ def _parser():
     r.add_argument("-W", "--width", type=_positive(int), default=640)
     r.add_argument("-H", "--height", type=_positive(int), default=480)
     r.add_argument("--spp", type=_positive(int), default=1, help="samples per pixel")
+    r.add_argument("--aa", type=_threshold, default=None, metavar="THRESHOLD",
+                   help="adaptive anti-aliasing: refine pixels whose colour differs from a "
+                        "neighbour's by more than THRESHOLD (|dR|+|dG|+|dB|, like POV-Ray's "
+                        "+A0.3)")
+    r.add_argument("--aa-depth", type=_positive(int), default=2, metavar="D",
+                   help="refinement levels of --aa (level L adds 4**L samples; default 2)")
     r.add_argument("--seed", type=_seed, default=0)
     r.add_argument("--threads", type=_positive(int), default=None)
     r.add_argument("--integrator", choices=_integrators(), default="whitted",
@@ -106,6 +122,7 @@ def _parser():
                        parents=[debug])
     i.add_argument("file")
     _image_parser(sub, debug)
+    _warmup_parser(sub, debug)
     return p
 
 
@@ -185,11 +202,12 @@ def _outputs(args, path):
 
 def _load(args):
     """Check the sizes, find and run the scene module: (scene, its path, output path)."""
-    from .engine.renderer import _check_size
+    from .engine.renderer import _check_aa, _check_size
     from .scene.loader import SceneError, find_scene, load_scene, parse_sets
 
     try:
         _check_size(args.width, args.height, args.spp)
+        _check_aa(args.aa, args.aa_depth, args.spp)
     except ValueError as e:
         raise CliError(f"render: {e}") from e
     try:
@@ -245,7 +263,8 @@ def _render(args):
             with interrupt_on_stop(received):
                 img = fray.render(scene, args.width, args.height, spp=args.spp,
                                   seed=args.seed, threads=args.threads, progress=progress,
-                                  scene_path=str(path), integrator=args.integrator)
+                                  scene_path=str(path), integrator=args.integrator,
+                                  aa=args.aa, aa_depth=args.aa_depth)
         except fray.RenderInterrupted as e:
             return _keep_partial(e.image, out, args, received, late)
         except KeyboardInterrupt:  # before the first band: nothing to keep
@@ -260,8 +279,10 @@ def _render(args):
         except OutputError as e:
             raise CliError(str(e)) from e
     st = img.stats
+    spp = f"{args.spp} spp" if args.aa is None else \
+        f"aa {args.aa:g} ({img.metadata['samples'] / (args.width * args.height):.2f} spp)"
     print(f"{' and '.join(str(w) for w in written)}: {args.width}x{args.height}, "
-          f"{args.spp} spp, {img.metadata['render_time']:.2f} s", file=sys.stderr)
+          f"{spp}, {img.metadata['render_time']:.2f} s", file=sys.stderr)
     if st.step_limit:
         print(f"fray: warning: {st.step_limit} rays hit the implicit tracer's step limit",
               file=sys.stderr)
@@ -338,6 +359,39 @@ def _image(args):
     return 0
 
 
+def _warmup_parser(sub, debug):
+    w = sub.add_parser("warmup", help="compile (or load) every render kernel once, so the "
+                       "first real render does not wait for numba", parents=[debug])
+    w.add_argument("scenes", nargs="*", help="bundled scenes or .py files to warm up on "
+                   "(default: every bundled scene)")
+
+
+def _warmup(args):
+    """`fray warmup`: render each scene at 8x6, once with --aa 0, printing one progress line
+    per scene; numba caches what it compiles, so later processes only load it."""
+    import time
+
+    import fray
+
+    from .scene.loader import SceneError, list_scenes, load_scene
+
+    names = args.scenes or [name for name, _ in list_scenes()]
+    start = time.perf_counter()
+    for i, name in enumerate(names, 1):
+        print(f"fray warmup: [{i}/{len(names)}] {name} ...", end="", file=sys.stderr,
+              flush=True)
+        t0 = time.perf_counter()
+        try:
+            scene, _ = load_scene(name)
+            fray.render(scene, 8, 6, aa=0.0, aa_depth=1)
+        except SceneError as e:
+            raise CliError(f"warmup: {e}") from e
+        print(f" {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+    print(f"fray warmup: {len(names)} scenes in {time.perf_counter() - start:.1f} s",
+          file=sys.stderr)
+    return 0
+
+
 def _debugging(argv) -> bool:
     return os.environ.get("FRAY_DEBUG", "") not in ("", "0") or "--debug" in argv
 
@@ -347,7 +401,7 @@ def _run(argv) -> int:
     if args.command is None:
         args = _parser().parse_args(["render", *argv])
     return {"render": _render, "scenes": _scenes, "info": _info,
-            "image": _image}[args.command](args)
+            "image": _image, "warmup": _warmup}[args.command](args)
 
 
 def main(argv=None) -> int:

@@ -15,7 +15,7 @@ from .layout import DIM_PIXEL, MAT_COLOR
 from .rng import uniform
 from .vecmath import add, length, scale, store3
 
-__all__ = ["camera_rays", "add_sky", "first_hit_aovs"]
+__all__ = ["camera_rays", "add_sky", "first_hit_aovs", "strata_rays", "contrast"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -89,3 +89,54 @@ def first_hit_aovs(a, b, pixels, spp, obj, t, normal, materials, alpha, depth, n
             for c in range(3):
                 normal_out[p, c] = normal[s0, c]
                 albedo[p, c] = materials[m, MAT_COLOR + c]
+
+
+@numba.njit(cache=True, nogil=True)
+def strata_rays(a, b, right, up, fwd, tan_half, width, height, pixels, grid, seed, dirs):
+    """Unit directions of samples a..b for adaptive anti-aliasing: sample s of pixel
+    ``pixels[i // grid**2]`` is jittered inside cell (s % grid, s // grid) of a grid x grid
+    split of the pixel (stratified: no two samples of a level crowd one corner)."""
+    aspect = width / height
+    n = grid * grid
+    r = (right[0], right[1], right[2])
+    u = (up[0], up[1], up[2])
+    f = (fwd[0], fwd[1], fwd[2])
+    for i in range(a, b):
+        p = pixels[i // n]
+        s = i % n
+        py = p // width
+        px = p - py * width
+        jx = ((s % grid) + uniform(seed, p, s, DIM_PIXEL)) / grid
+        jy = ((s // grid) + uniform(seed, p, s, DIM_PIXEL + 1)) / grid
+        sx = (2.0 * (px + jx) / width - 1.0) * tan_half * aspect
+        sy = (1.0 - 2.0 * (py + jy) / height) * tan_half
+        d = add(add(f, scale(r, sx)), scale(u, sy))
+        store3(dirs, i, 0, scale(d, 1.0 / length(d)))
+
+
+@numba.njit(cache=True, nogil=True)
+def contrast(a, b, rgb, width, height, thresh, out):
+    """out[p] = True for pixels p in a..b (row-major) whose clipped colour differs from one
+    of its 8 neighbours' by more than `thresh`, difference = |dR| + |dG| + |dB| (POV-Ray's
+    colour distance for +A)."""
+    for p in range(a, b):
+        y = p // width
+        x = p - y * width
+        hit = False
+        for dy in range(-1, 2):
+            yy = y + dy
+            if yy < 0 or yy >= height:
+                continue
+            for dx in range(-1, 2):
+                xx = x + dx
+                if xx < 0 or xx >= width or (dx == 0 and dy == 0):
+                    continue
+                q = yy * width + xx
+                d = 0.0
+                for c in range(3):
+                    u = min(max(rgb[p, c], 0.0), 1.0)
+                    v = min(max(rgb[q, c], 0.0), 1.0)
+                    d += abs(u - v)
+                if d > thresh:
+                    hit = True
+        out[p] = hit

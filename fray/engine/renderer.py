@@ -15,12 +15,13 @@ import numba
 import numpy as np
 
 from .._version import __version__
+from .adaptive import refine
 from .band import Band
 from .build import build
 from .image import Image
 from .implicit import TraceStats
 from .integrators import get_integrator
-from .kernels import camera_rays, first_hit_aovs
+from .kernels import camera_rays, first_hit_aovs, strata_rays
 from .tracer import closest_hit
 
 __all__ = ["render", "render_band", "RenderInterrupted"]
@@ -42,30 +43,50 @@ def _check_size(width, height, spp):
         raise ValueError(f"image of {width}x{height} pixels is too large (max 64 Mpixels)")
 
 
-def render_band(band: Band, integrator, width, height):
+def _check_aa(aa, aa_depth, spp):
+    if aa is None:
+        return
+    if isinstance(aa, bool) or not isinstance(aa, int | float) or not aa >= 0:
+        raise ValueError(f"aa must be a colour threshold >= 0, got {aa!r}")
+    if not isinstance(aa_depth, int | np.integer) or isinstance(aa_depth, bool) \
+            or not 1 <= aa_depth <= 4:
+        raise ValueError(f"aa_depth must be an integer in 1..4, got {aa_depth!r}")
+    if spp != 1:
+        raise ValueError(f"adaptive anti-aliasing starts from 1 sample per pixel; got spp={spp}")
+
+
+def render_band(band: Band, integrator, width, height, grid=0):
     """(radiance (n, 3), first hits) of the band's n = len(pixels) * spp samples: camera
-    rays, their closest hits, and the integrator's radiance for them."""
+    rays, their closest hits, and the integrator's radiance for them. With `grid` > 0
+    (adaptive anti-aliasing, spp = grid**2) the samples are stratified on that grid."""
     camera = band.scene.camera
     eye, right, up, fwd = camera.basis()
     tan_half = np.tan(np.radians(camera.fov) / 2)
     n = band.n_samples
     origins = np.broadcast_to(np.asarray(eye, dtype=np.float64), (n, 3))  # read-only view
     dirs = np.empty((n, 3))
-    band.each(camera_rays, n, right, up, fwd, tan_half, width, height, band.pixels,
-              band.spp, band.seed, dirs)
+    if grid:
+        band.each(strata_rays, n, right, up, fwd, tan_half, width, height, band.pixels,
+                  grid, band.seed, dirs)
+    else:
+        band.each(camera_rays, n, right, up, fwd, tan_half, width, height, band.pixels,
+                  band.spp, band.seed, dirs)
     first = closest_hit(band.built, origins, dirs, np.inf, band.stats)
     return integrator(band, origins, dirs, first), first
 
 
 def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=None,
-           bands=None, scene_path=None, integrator="whitted") -> Image:
+           bands=None, scene_path=None, integrator="whitted", aa=None, aa_depth=2) -> Image:
     """Render `scene`; returns an `Image` (beauty, alpha, depth/normal/albedo/object_id).
 
     The same scene, size, spp and seed give a bit-identical image for any thread count.
     `progress(done_rows, total_rows)` is called after each band. `integrator` names one
-    of `integrators.INTEGRATORS`.
+    of `integrators.INTEGRATORS`. `aa` (a colour threshold, e.g. 0.3) turns on adaptive
+    anti-aliasing (`adaptive.refine`) up to `aa_depth` levels after a first pass of one
+    sample per pixel; then `spp` must be 1, and the image gets a `samples` AOV.
     """
     _check_size(width, height, spp)
+    _check_aa(aa, aa_depth, spp)
     shade = get_integrator(integrator)
     start = time.perf_counter()
     if threads is not None:
@@ -80,6 +101,7 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     object_id = np.full(height * width, -1.0)
     rows_per_band = bands or max(1, min(height, 65536 // max(1, width * spp) + 1))
     done_rows = 0
+    counts = None
     interrupted = False
     try:
         for y0 in range(0, height, rows_per_band):
@@ -93,6 +115,10 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
             done_rows = y1
             if progress is not None:
                 progress(done_rows, height)
+        if aa is not None:
+            counts = refine(built, scene, shade,
+                            lambda b, f, g: render_band(b, f, width, height, g),
+                            width, height, seed, stats, float(aa), aa_depth, beauty, alpha)
     except KeyboardInterrupt:
         interrupted = True
     elapsed = time.perf_counter() - start
@@ -102,12 +128,18 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
         "rows_done": done_rows, "step_limit_rays": stats.step_limit,
         "nan_rays": stats.nan_rays,
     }
+    aovs = {}
+    if aa is not None:
+        meta.update(aa=float(aa), aa_depth=aa_depth, samples=int(counts.sum())
+                    if counts is not None else done_rows * width)
+        if counts is not None:
+            aovs["samples"] = counts.reshape(height, width).astype(np.float32)
     img = Image(beauty.reshape(height, width, 3).astype(np.float32),
                 alpha.reshape(height, width).astype(np.float32),
                 {"depth": depth.reshape(height, width).astype(np.float32),
                  "normal": normal.reshape(height, width, 3).astype(np.float32),
                  "albedo": albedo.reshape(height, width, 3).astype(np.float32),
-                 "object_id": object_id.reshape(height, width).astype(np.float32)},
+                 "object_id": object_id.reshape(height, width).astype(np.float32), **aovs},
                 meta)
     img.stats = stats
     if interrupted:

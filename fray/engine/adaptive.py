@@ -1,0 +1,76 @@
+"""Adaptive anti-aliasing: more samples only where the image has edges.
+
+After the first pass (one sample at each pixel centre), `refine` marks the pixels whose
+colour differs from one of their 8 neighbours' by more than a threshold (POV-Ray's +A
+colour distance |dR| + |dG| + |dB|, colours clipped to [0, 1]) and renders a stratified
+2 x 2 grid of jittered samples in each (level 1). A pixel refined at level L is refined
+again at level L + 1 with a 2^(L+1) x 2^(L+1) grid (4, 16, 64 ... new samples) while it
+still differs from a neighbour, or its own new samples spread by more than the threshold,
+up to `depth` levels (like POV-Ray's recursive method 2, +AM2 +R<depth>). A pixel's
+value is the mean of all its samples.
+
+Which pixels are refined is decided on the whole image between levels, and the random
+numbers of level L are keyed by (level seed, pixel, sample), so the result depends on the
+seed alone: not on the thread count, nor on how the pixels are banded.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .band import Band
+from .kernels import contrast
+
+__all__ = ["refine", "level_seed"]
+
+SAMPLES_PER_BAND = 65536  # camera rays traced at once, as in the first pass
+
+
+def level_seed(seed, level):
+    """The seed of refinement level `level` (>= 1): distinct per level, so a level's
+    samples never repeat another level's, and below 2**63 for the kernels."""
+    return (int(seed) * 0x9E3779B97F4A7C15 + level * 0xBF58476D1CE4E5B9) % 2**63
+
+
+def _spread(rad, n):
+    """Per pixel of a level's (pixels * n, 3) radiance: sum over channels of the range of
+    its n samples' clipped colours."""
+    c = np.clip(rad.reshape(-1, n, 3), 0.0, 1.0)
+    return (c.max(axis=1) - c.min(axis=1)).sum(axis=1)
+
+
+def refine(built, scene, shade, trace, width, height, seed, stats, thresh, depth, beauty,
+           alpha):
+    """Refine `beauty` (H*W, 3) and `alpha` (H*W,) of the first pass in place; returns
+    the per-pixel sample counts (H*W,) int64. `trace(band, shade, grid)` renders a band's
+    samples (driver.render_band) and returns (radiance, first hits)."""
+    n_pix = width * height
+    counts = np.ones(n_pix, dtype=np.int64)
+    flag = np.zeros(n_pix, dtype=np.bool_)
+    each = built.accelerator.map
+    each(lambda a, b: contrast(a, b, beauty, width, height, thresh, flag), n_pix, 1)
+    sel = np.flatnonzero(flag)
+    for level in range(1, depth + 1):
+        if len(sel) == 0:
+            break
+        grid = 2**level
+        n = grid * grid
+        lseed = level_seed(seed, level)
+        spread = np.empty(len(sel))
+        step = max(1, SAMPLES_PER_BAND // n)
+        for k0 in range(0, len(sel), step):
+            pixels = sel[k0:k0 + step]
+            band = Band(built, scene, pixels, n, lseed, stats)
+            rad, first = trace(band, shade, grid)
+            c = counts[pixels]
+            beauty[pixels] = (beauty[pixels] * c[:, None]
+                              + rad.reshape(-1, n, 3).sum(axis=1)) / (c + n)[:, None]
+            hits = (first.obj >= 0).reshape(-1, n).sum(axis=1)
+            alpha[pixels] = (alpha[pixels] * c + hits) / (c + n)
+            counts[pixels] = c + n
+            spread[k0:k0 + step] = _spread(rad, n)
+        if level == depth:
+            break
+        each(lambda a, b: contrast(a, b, beauty, width, height, thresh, flag), n_pix, 1)
+        sel = sel[flag[sel] | (spread > thresh)]
+    return counts
