@@ -43,7 +43,7 @@ class ImplicitSurface:
     """A field ready to trace: F < 0 inside, box `lo..hi` containing {F <= 0}."""
 
     MAX_STEPS = 4096
-    REFINE = 8
+    REFINE = 4  # Illinois steps: the root to ~1e-9 of a bracket of length eps
 
     def __init__(self, expr, lo, hi, name="implicit"):
         self.name = name
@@ -63,8 +63,10 @@ class ImplicitSurface:
         self.eps = 2e-5 * diag
         self.offset = 4e-5 * diag  # secondary rays start this far off the surface
 
-    def intersect(self, origins, dirs, tmax, stats: TraceStats | None = None):
-        """Distance to the first surface point along unit `dirs` before `tmax` (inf: none)."""
+    def intersect(self, origins, dirs, tmax, stats: TraceStats | None = None, any_hit=False):
+        """Distance to the first surface point along unit `dirs` before `tmax` (inf: none).
+        `any_hit` (shadow rays): the first proven crossing is enough, so no false-position
+        steps; the distance is then the start of its bracket, at most eps short."""
         n = len(origins)
         t_hit = np.full(n, np.inf)
         if n == 0:
@@ -82,7 +84,7 @@ class ImplicitSurface:
         th, status, flags = march(self.value_tape, self.grad_tape, self.continuous, o, d,
                                   np.ascontiguousarray(t0[sel]),
                                   np.ascontiguousarray(t1[sel]),
-                                  self.eps, self.REFINE, self.MAX_STEPS)
+                                  self.eps, 0 if any_hit else self.REFINE, self.MAX_STEPS)
         t_hit[sel] = th
         if stats is not None:
             stats.add(self.name, len(sel), int(np.count_nonzero(status == STATUS_LIMIT)),

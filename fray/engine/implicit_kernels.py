@@ -61,7 +61,8 @@ Lanes = namedtuple("Lanes", "t h t_end mvf_len side")
 #   fa, fb        F at ta and tb, scaled down by the Illinois rule
 #   start_inside  the ray's starting side (F(ta) <= 0)
 #   t_try         the point tried in the current refinement step
-Brackets = namedtuple("Brackets", "ta tb fa fb start_inside t_try")
+#   kept          the end that stayed in the last step: 0 none yet, 1 ta, 2 tb
+Brackets = namedtuple("Brackets", "ta tb fa fb start_inside t_try kept")
 
 # Per slot, rewritten by every step.
 #   box_lo, box_hi (3, CHUNK)       bounding box of slot j's piece
@@ -316,7 +317,7 @@ def _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand):
     t1 = rays.t1
     t_hit, status, flags = res
     t, h, t_end, mvf_len, side = lanes
-    ta, tb, fa, fb, start_inside, t_try = brackets
+    ta, tb, fa, fb, start_inside, t_try, kept = brackets
     f_start, f_val = work.f_start, work.f_val
     nbr = 0
     for j in range(ncand):
@@ -332,6 +333,7 @@ def _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand):
             fa[r] = f0
             fb[r] = f1
             start_inside[r] = _inside(f0)
+            kept[r] = 0
             cand[nbr] = r
             nbr += 1
         else:
@@ -342,20 +344,22 @@ def _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand):
 @_step
 def _secant_or_mid(ta, tb, fa, fb):
     """The zero of the secant through (ta, fa), (tb, fb) when both values are defined
-    and differ and it lies 1e-3 of the width inside the bracket; else the midpoint."""
+    and differ, kept 1e-3 of the width inside the bracket (a secant hugging an end
+    tries just beside it, so that end's side closes in: a midpoint there would only
+    halve the bracket); else the midpoint."""
     w = tb - ta
     tm = 0.5 * (ta + tb)
     if fa == fa and fb == fb and fa != fb:
         ts = ta - fa * w / (fb - fa)
-        if ta + 1e-3 * w < ts < tb - 1e-3 * w:
-            tm = ts
+        tm = min(max(ts, ta + 1e-3 * w), tb - 1e-3 * w)
     return tm
 
 
 @_step
 def _secant_points(rays, s, nbr, brackets, work, cand):
     """The point each bracket tries next: t_try from `_secant_or_mid`, and o + t_try·d."""
-    ta, tb, fa, fb, start_inside, t_try = brackets
+    ta, t_try = brackets.ta, brackets.t_try
+    tb, fa, fb = brackets.tb, brackets.fa, brackets.fb
     for j in range(nbr):
         r = cand[j]
         t_try[r] = _secant_or_mid(ta[r], tb[r], fa[r], fb[r])
@@ -364,12 +368,13 @@ def _secant_points(rays, s, nbr, brackets, work, cand):
 
 @_step
 def _update_brackets(nbr, brackets, work, cand):
-    """False position with an Illinois-style rule: the end on F(t_try)'s side moves to
-    t_try and takes its value, the end that stays halves its value, so the secant
-    cannot pin one end of a convex F.  Halving at every step (classic Illinois halves
-    only when the same end stays twice) makes it converge linearly, the bracket about
-    halving per step (see tests/engine/test_march_steps.py)."""
-    ta, tb, fa, fb, start_inside, t_try = brackets
+    """False position with the Illinois rule: the end on F(t_try)'s side moves to t_try
+    and takes its value; when the same end stays twice in a row, its value halves, so
+    the secant cannot pin one end of a convex F.  Converges superlinearly (order ~1.44
+    per evaluation): cos x = x on [0, 1] has ta 4e-10 from the root after 8 steps,
+    where halving at every step only halved the bracket per step (see
+    tests/engine/test_march_steps.py)."""
+    ta, tb, fa, fb, start_inside, t_try, kept = brackets
     f_val = work.f_val
     for j in range(nbr):
         r = cand[j]
@@ -377,11 +382,15 @@ def _update_brackets(nbr, brackets, work, cand):
         if _inside(fm) == start_inside[r]:
             ta[r] = t_try[r]
             fa[r] = fm
-            fb[r] *= 0.5
+            if kept[r] == 2:
+                fb[r] *= 0.5
+            kept[r] = 2
         else:
             tb[r] = t_try[r]
             fb[r] = fm
-            fa[r] *= 0.5
+            if kept[r] == 1:
+                fa[r] *= 0.5
+            kept[r] = 1
 
 
 @_step
@@ -431,7 +440,8 @@ def _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, m):
     lanes = Lanes(np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK),
                   np.zeros(CHUNK, dtype=np.int8))
     brackets = Brackets(np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK),
-                        np.empty(CHUNK, dtype=np.bool_), np.empty(CHUNK))
+                        np.empty(CHUNK, dtype=np.bool_), np.empty(CHUNK),
+                        np.zeros(CHUNK, dtype=np.int8))
     active = np.empty(CHUNK, dtype=np.int64)
     cand = np.empty(CHUNK, dtype=np.int64)
     lists = Lists(active, np.empty(CHUNK, dtype=np.int64), np.empty(CHUNK, dtype=np.int64),
@@ -461,7 +471,7 @@ def _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, m):
             _points_at(rays, s, lanes.t_end, cand, ncand, pts)
             run_points(code, consts, regs, pts, ncand)
             nbr = _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand)
-            for _ in range(refine):
+            for _ in range(refine if nbr > 0 else 0):  # no interpreter call for no ray
                 _secant_points(rays, s, nbr, brackets, work, cand)
                 run_points(code, consts, regs, pts, nbr)
                 _update_brackets(nbr, brackets, work, cand)

@@ -40,16 +40,24 @@ def _object_of_geom(scene: BuiltScene) -> np.ndarray:
     return np.append(scene.mesh_objects, np.int32(-1)).astype(np.int32, copy=False)
 
 
-def _nearer_implicits(scene: BuiltScene, origins, dirs, tmax, t, obj, offset, stats):
+def _nearer_implicits(scene: BuiltScene, origins, dirs, tmax, t, obj, offset, stats,
+                      shadow=False):
     """March each implicit surface up to the nearest hit so far, lowering t, obj and offset
     in place where it is nearer.  Returns (surface, mask) for each one that won rays, in
-    order, so a caller can fill in surface data (later masks override earlier ones)."""
+    order, so a caller can fill in surface data (later masks override earlier ones).
+    A `shadow` query needs no distance behind an opaque object: rays already stopped by
+    one are not marched, and an opaque surface is asked only whether it is crossed
+    (any-hit: t is then its first proven crossing's bracket start, within eps)."""
     won = []
     if not scene.implicits:
         return won
     t_limit = np.minimum(t, tmax)
+    opaque = scene.materials[:, MAT_TRANSMISSION] <= 0
+    if shadow:
+        t_limit[(obj >= 0) & opaque[np.maximum(obj, 0)]] = 0.0
     for k, surf in enumerate(scene.implicits):
-        tk = surf.intersect(origins, dirs, t_limit, stats)
+        any_hit = shadow and bool(opaque[scene.implicit_objects[k]])
+        tk = surf.intersect(origins, dirs, t_limit, stats, any_hit=any_hit)
         better = tk < t_limit
         if not np.any(better):
             continue
@@ -87,7 +95,7 @@ def _nearest(scene: BuiltScene, origins, dirs, tmax, stats):
     t = acc.distances(mh, origins, dirs)
     obj = _object_of_geom(scene)[mh.geom]
     offset = np.full(len(origins), acc.epsilon)
-    _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats)
+    _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats, shadow=True)
     return t, obj, offset
 
 

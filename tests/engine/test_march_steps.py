@@ -27,7 +27,8 @@ def work():
 def brackets(ta, tb, fa, fb):
     n = len(ta)
     b = k.Brackets(np.zeros(CHUNK), np.zeros(CHUNK), np.zeros(CHUNK), np.zeros(CHUNK),
-                   np.zeros(CHUNK, dtype=np.bool_), np.zeros(CHUNK))
+                   np.zeros(CHUNK, dtype=np.bool_), np.zeros(CHUNK),
+                   np.zeros(CHUNK, dtype=np.int8))
     b.ta[:n], b.tb[:n], b.fa[:n], b.fb[:n] = ta, tb, fa, fb
     b.start_inside[:n] = np.asarray(fa) <= 0.0
     return b
@@ -36,30 +37,54 @@ def brackets(ta, tb, fa, fb):
 def test_secant_or_mid():
     assert k._secant_or_mid(0.0, 1.0, -1.0, 3.0) == 0.25  # a line's root, exactly
     assert k._secant_or_mid(0.0, 1.0, np.nan, 3.0) == 0.5  # undefined end: bisect
-    assert k._secant_or_mid(0.0, 1.0, -1e-9, 1.0) == 0.5  # secant hugs an end: bisect
+    assert k._secant_or_mid(0.0, 1.0, -1e-9, 1.0) == 1e-3  # secant hugs an end: beside it
+    assert k._secant_or_mid(0.0, 1.0, -1.0, 1e-9) == 1.0 - 1e-3
     assert k._secant_or_mid(0.0, 1.0, 2.0, 2.0) == 0.5  # flat: bisect
 
 
-def test_false_position_pins_known_roots():
-    """8 steps on [0, 1] keep a bracket, narrower than bisection's 2^-8, from either side.
-    (Halving the staying end's value at every step, not only when the same end stays
-    twice as in classic Illinois, makes the steps converge linearly: the bracket
-    shrinks about 2x per step here, 1 -> 1.5e-3 for cos x = x.)"""
-    fields = [lambda x: np.cos(x) - x, lambda x: np.exp(x) - 2.0]
-    roots = [DOTTIE, np.log(2.0)]
+def _false_position(fields, lo, hi, steps):
     n = len(fields)
     rays = rays_along_x(n)
-    br = brackets(np.zeros(n), np.ones(n), [f(0.0) for f in fields], [f(1.0) for f in fields])
+    br = brackets(np.full(n, lo), np.full(n, hi), [f(lo) for f in fields],
+                  [f(hi) for f in fields])
     w = work()
     cand = np.arange(CHUNK, dtype=np.int64)
-    for _ in range(8):
+    for _ in range(steps):
         k._secant_points(rays, 0, n, br, w, cand)
         w.f_val[:n] = [f(x) for f, x in zip(fields, w.pts[0, :n], strict=True)]
         k._update_brackets(n, br, w, cand)
+    return br
+
+
+def test_false_position_pins_known_roots():
+    """8 Illinois steps on [0, 1] keep a bracket around the root, from either side, and
+    converge superlinearly: ta within 1e-8 of the root (bisection would give 2^-8;
+    halving the staying end at every step, the old rule, left a 1.5e-3 bracket for
+    cos x = x)."""
+    fields = [lambda x: np.cos(x) - x, lambda x: np.exp(x) - 2.0, lambda x: x**4 - 0.5]
+    roots = [DOTTIE, np.log(2.0), 0.5**0.25]
+    br = _false_position(fields, 0.0, 1.0, 8)
     for j, (f, root) in enumerate(zip(fields, roots, strict=True)):
-        assert br.ta[j] <= root <= br.tb[j]  # still a bracket
+        assert br.ta[j] <= root + 1e-12 and root - 1e-12 <= br.tb[j]  # still a bracket
         assert (f(br.ta[j]) <= 0.0) == br.start_inside[j]  # ta on the starting side
-        assert br.tb[j] - br.ta[j] < 2.0**-8
+        assert abs(br.ta[j] - root) < 1e-8
+
+
+def test_four_steps_pin_an_eps_bracket():
+    """The marcher's brackets are at most eps long; there the REFINE = 4 steps put ta
+    within 1e-6 eps of the root (the old 8 halving steps: ~eps / 300)."""
+    from fray.engine.implicit import ImplicitSurface
+
+    eps = 1e-4
+    cases = [(lambda x: np.sin(40 * x) - 0.3, np.arcsin(0.3) / 40),
+             (lambda x: np.exp(-((x - 0.5) ** 2) * 30) - 0.5, 0.5 + np.sqrt(np.log(2) / 30)),
+             (lambda x: np.cos(x) - x, DOTTIE)]
+    for f, root in cases:
+        for frac in (0.01, 0.37, 0.93):
+            lo = root - frac * eps
+            br = _false_position([f], lo, lo + eps, ImplicitSurface.REFINE)
+            assert br.ta[0] <= root + 1e-15 <= br.tb[0] + 2e-15
+            assert abs(br.ta[0] - root) < 1e-6 * eps
 
 
 def test_slope_bound_is_the_exact_range_of_the_directional_derivative():
