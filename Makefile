@@ -12,6 +12,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 render: $(STAMP)
+	$(VENV)/bin/fray warmup showcase
 	$(VENV)/bin/fray render showcase -o renders/showcase.exr
 
 lint: $(STAMP)
