@@ -1,0 +1,61 @@
+"""Adaptive anti-aliasing (`render(aa=...)`): where it samples, that it is deterministic,
+and that it approaches a many-sample render where 1 spp is off."""
+
+import numpy as np
+import pytest
+
+import fray
+from fray.geometry.primitives import sphere
+
+W, H = 24, 18
+
+
+@pytest.fixture(scope="module")
+def disc():
+    """A self-lit white ball on black: each pixel's true value is its covered fraction."""
+    white = fray.Material(color=(1, 1, 1), diffuse=0.0, ambient=0.0, emission=(1.0, 1.0, 1.0))
+    return fray.Scene(fray.look_at((0, 0, 5), (0, 0, 0), fov=30), [fray.obj(sphere(), white)],
+                      background=fray.Sky.constant((0.0, 0.0, 0.0)))
+
+
+def test_refines_edges_only_and_counts_samples(disc):
+    img = fray.render(disc, W, H, aa=0.3, aa_depth=2)
+    n = img["samples"]
+    assert img.metadata["samples"] == int(n.sum())
+    assert set(np.unique(n)) <= {1, 5, 21}  # 1, + 2x2, + 4x4
+    edge = (img["alpha"] > 0) & (img["alpha"] < 1)
+    assert np.all(n[edge] > 1)
+    base = fray.render(disc, W, H)
+    b = base.beauty[..., 0]  # 0 or 1 at one sample per pixel
+    pad = np.pad(b, 1, mode="edge")
+    same = np.ones_like(b, dtype=bool)  # pixels whose 8 neighbours all look the same
+    for dy in range(3):
+        for dx in range(3):
+            same &= pad[dy:dy + H, dx:dx + W] == b
+    assert np.all(n[same] == 1)
+    np.testing.assert_array_equal(img.beauty[n == 1], base.beauty[n == 1])
+
+
+def test_same_image_for_any_threads_and_bands(disc):
+    a = fray.render(disc, W, H, aa=0.1, aa_depth=2, seed=3)
+    b = fray.render(disc, W, H, aa=0.1, aa_depth=2, seed=3, threads=1, bands=2)
+    np.testing.assert_array_equal(a.beauty, b.beauty)
+    np.testing.assert_array_equal(a.alpha, b.alpha)
+    c = fray.render(disc, W, H, aa=0.1, aa_depth=2, seed=4)
+    assert not np.array_equal(a.beauty, c.beauty)
+
+
+def test_closer_to_many_samples_than_one(disc):
+    ref = fray.render(disc, W, H, spp=256).beauty
+    one = np.abs(fray.render(disc, W, H).beauty - ref).mean()
+    aa = np.abs(fray.render(disc, W, H, aa=0.1, aa_depth=2).beauty - ref).mean()
+    assert aa < one / 3
+
+
+def test_bad_settings():
+    with pytest.raises(ValueError, match="aa must"):
+        fray.render(None, 4, 3, aa=-1)
+    with pytest.raises(ValueError, match="aa_depth"):
+        fray.render(None, 4, 3, aa=0.3, aa_depth=0)
+    with pytest.raises(ValueError, match="spp"):
+        fray.render(None, 4, 3, spp=4, aa=0.3)
