@@ -1,107 +1,144 @@
-"""Implicit fields: evaluation cost, whole-process render time, and POV-Ray on the same scenes.
+"""Implicit fields against their targets (issue 10): fray and POV-Ray 3.7, before and after.
 
-Prints, in one run:
-- ns per point of the value and value+gradient tapes of the paper's screw and blend,
-  through fray's numba interpreter (1M points, all threads);
-- wall time of a fresh `fray render` process at 640x480 for each scene: first with a
-  never-seen field (a parameter changed, so nothing about this field was ever cached)
-  and then a repeat;
-- the same for a random ~150-node field (bench/scenes/field150.py, new seed each run);
-- wall time of POV-Ray 3.7 (`povray`, 2 threads, no AA) on equivalent scenes
-  (bench/pov/*.pov, max_gradient tuned by hand), if it is installed.
+Prints one table: for each target, the median over `--runs` runs (default 5) of the
+CPU seconds (user + sys of the child process) and wall seconds of a whole `fray render`
+process, the commands of the rows taken in turn, run after run, so that load from other
+processes falls on all of them alike. Rows:
+- screw, blend 640x480: fray 1 spp vs POV-Ray `-A`, and fray `--aa 0.3` vs POV-Ray
+  `+A0.3` (POV-Ray 3.7, `+WT2 -D -GA`, AA method 1 with its default `+R3`; the twins in
+  bench/pov/ at the max_gradient POV-Ray reports for them: screw 1.8, blend 7.5);
+- warm start: screw at 8x6;
+- field150 640x480: a never-seen random 153-node field (new seed each run);
+- with `--before DIR`, the same fray rows from another checkout (e.g. the main branch;
+  its `--aa` rows are skipped where it has no --aa), as after/before ratios;
+- with `--cold`, the first render after a fresh install (showcase 64x48, empty numba
+  cache), once: minutes on a loaded machine.
 
-Run: `.venv/bin/python bench/fields.py` (about a minute).
+Run: `.venv/bin/python bench/fields.py [--before /work/main] [--runs 5] [--cold]`.
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import random
+import re
+import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
-FRAY = [sys.executable, "-m", "fray.cli"]
+POV_GRADIENT = {"screw": 1.8, "blend": 7.5}  # as POV-Ray reports them: no holes
+TARGETS = {"screw": 0.5, "blend": 0.5, "screw aa": 0.5, "blend aa": 0.5}
 
 
-def _wall(cmd, **kw):
+def _fray(tree):
+    """The fray command of a checkout (its own sources first on sys.path)."""
+    boot = f"import sys; sys.path.insert(0, {str(tree)!r}); from fray.cli import main; " \
+           "sys.exit(main())"
+    return [sys.executable, "-c", boot]
+
+
+def _timed(cmd, env=None, cwd=None):
+    """(cpu seconds of the child, wall seconds)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    r = subprocess.run(cmd, capture_output=True, text=True, **kw)
-    dt = time.perf_counter() - t0
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=cwd)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if r.returncode != 0:
-        raise RuntimeError(f"{' '.join(map(str, cmd))} failed:\n{r.stderr}")
-    return dt
+        raise RuntimeError(f"{' '.join(map(str, cmd))} failed:\n{r.stderr[-2000:]}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return cpu, wall
 
 
-def eval_costs():
-    from fray.expr import compile_tape, gradient, trace_scalar
-    from fray.expr.kernels import eval_points
-    from fray.scene.loader import load_scene
+def _pov_file(name, out):
+    src = (ROOT / "bench/pov" / f"{name}.pov").read_text()
+    src = re.sub(r"max_gradient\s+[0-9.]+", f"max_gradient {POV_GRADIENT[name]}", src)
+    path = out / f"{name}_pov.pov"
+    path.write_text(src)
+    return path
 
-    rng = np.random.default_rng(0)
-    pts = rng.uniform(-2, 2, (3, 1_000_000))
-    rows = []
+
+def _has_aa(tree):
+    return "--aa" in (Path(tree) / "fray/cli.py").read_text()
+
+
+def commands(out, after, before):
+    """{row: {column: (cmd, env)}} of the table."""
+    pov = shutil.which("povray")
+    trees = {"fray": Path(after)} | ({"before": Path(before)} if before else {})
+    env = {k: {**os.environ, "NUMBA_CACHE_DIR": f"/tmp/numba-bench-{k}"} for k in trees}
+    rows = {}
     for name in ("screw", "blend"):
-        scene, _ = load_scene(name)
-        field = scene.objects[0].shape.field
-        expr = trace_scalar(field)
-        value = compile_tape([expr])
-        grad = compile_tape([expr, *gradient(expr)])
-        out = []
-        for tape in (value, grad):
-            eval_points(tape, pts[:, :1000])
-            t0 = time.perf_counter()
-            eval_points(tape, pts)
-            out.append((time.perf_counter() - t0) / pts.shape[1] * 1e9)
-        rows.append((name, value.size, grad.size, *out))
+        for aa in (False, True):
+            row = {}
+            for col, tree in trees.items():
+                if aa and not _has_aa(tree):
+                    continue
+                cmd = [*_fray(tree), "render", name, "-o", str(out / f"{col}_{name}.exr"),
+                       "--quiet", *(["--aa", "0.3"] if aa else [])]
+                row[col] = (cmd, env[col])
+            if pov:
+                row["POV-Ray"] = ([pov, f"+I{_pov_file(name, out)}", f"+O{out / name}.png",
+                                   "+W640", "+H480", "-D", "+WT2", "-GA",
+                                   *(["+A0.3"] if aa else ["-A"])], None)
+            rows[f"{name} aa" if aa else name] = row
+    rows["warm 8x6"] = {col: ([*_fray(t), "render", "screw", "-W", "8", "-H", "6", "-o",
+                               str(out / f"{col}_s8.exr"), "--quiet"], env[col])
+                        for col, t in trees.items()}
+    rows["field150"] = {col: ([*_fray(t), "render", str(ROOT / "bench/scenes/field150.py"),
+                               "-o", str(out / f"{col}_f150.exr"), "--quiet", "--set"], env[col])
+                        for col, t in trees.items()}
     return rows
 
 
-def field150_nodes():
-    from fray.expr import trace_scalar
-    from fray.expr.node import nodes_in_order
-    from fray.scene.loader import load_scene
-
-    scene, _ = load_scene(str(ROOT / "bench/scenes/field150.py"))
-    return len(nodes_in_order([trace_scalar(scene.objects[0].shape.field)]))
-
-
 def main():
-    print("field evaluation (numba tape interpreter, 1M points):")
-    for name, nv, ng, tv, tg in eval_costs():
-        print(f"  {name:6s} value: {nv:3d} instructions {tv:6.1f} ns/point;"
-              f"  value+gradient: {ng:3d} instructions {tg:6.1f} ns/point")
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--before", help="another checkout to compare with")
+    ap.add_argument("--after", default=str(ROOT), help="the checkout measured (default: this)")
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--cold", action="store_true", help="also time a first run")
+    args = ap.parse_args()
     out = Path(tempfile.mkdtemp())
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    print("\nwhole process, 640x480, 1 spp (wall seconds):")
-    print(f"  {'scene':10s} {'never-seen':>10s} {'repeat':>8s} {'POV-Ray 3.7':>12s} "
-          f"{'fray/POV':>9s}")
-    pov = shutil.which("povray")
-    jitter = random.random() * 1e-6
-    for name, param in (("screw", "twist"), ("blend", "k"), ("field150", "seed")):
-        spec = str(ROOT / "bench/scenes/field150.py") if name == "field150" else name
-        base = {"twist": 1.4, "k": 1.7, "seed": 1}[param]
-        new = base + jitter if param != "seed" else random.randrange(10**6)
-        cmd = [*FRAY, "render", spec, "-o", str(out / f"{name}.exr"), "--quiet"]
-        t_new = _wall([*cmd, "--set", f"{param}={new}"], env=env)
-        t_rep = _wall([*cmd, "--set", f"{param}={new}"], env=env)
-        t_pov = None
-        pov_file = ROOT / "bench/pov" / f"{name}.pov"
-        if pov and pov_file.exists():
-            t_pov = _wall([pov, f"+I{pov_file}", f"+O{out / name}.png", "+W640", "+H480",
-                           "-D", "+WT2", "-A", "-GA"], cwd=out)
-        pov_s = f"{t_pov:12.2f}" if t_pov else f"{'-':>12s}"
-        ratio = f"{t_rep / t_pov:9.2f}" if t_pov else f"{'-':>9s}"
-        print(f"  {name:10s} {t_new:10.2f} {t_rep:8.2f} {pov_s} {ratio}")
-    print(f"  (field150 is a random smooth union of capsules, {field150_nodes()} DAG nodes)")
-    if not pov:
-        print("  (POV-Ray not installed: apt-get install povray)")
+    rows = commands(out, args.after, args.before)
+    times = {(r, c): [] for r, cols in rows.items() for c in cols}
+    for run in range(args.runs + 1):  # run 0 warms the numba caches, not timed
+        for r, cols in rows.items():
+            for c, (cmd, env) in cols.items():
+                if r == "field150":
+                    cmd = [*cmd, f"seed={random.randrange(10**6)}"]
+                t = _timed(cmd, env=env, cwd=out)
+                if run:
+                    times[r, c].append(t)
+    print(f"median of {args.runs} alternating runs; CPU s (wall s); load average "
+          f"{os.getloadavg()[0]:.1f} at the end")
+    cols = ["fray", "before", "POV-Ray"]
+    print(f"{'target':10s}" + "".join(f"{c:>16s}" for c in cols) +
+          f"{'fray/POV cpu':>14s}{'fray/before':>13s}  goal")
+    goals = {**{k: "fray/POV <= 0.5" for k in TARGETS}, "warm 8x6": "<= 0.35 s",
+             "field150": "<= 1.2 s"}
+    for r, cols_ in rows.items():
+        med = {c: (statistics.median(x[0] for x in times[r, c]),
+                   statistics.median(x[1] for x in times[r, c])) for c in cols_}
+        cells = "".join(f"{f'{med[c][0]:.2f} ({med[c][1]:.2f})' if c in med else '-':>16s}"
+                        for c in cols)
+        pov = f"{med['fray'][0] / med['POV-Ray'][0]:14.2f}" if "POV-Ray" in med else \
+            f"{'-':>14s}"
+        bef = f"{med['fray'][0] / med['before'][0]:13.2f}" if "before" in med else f"{'-':>13s}"
+        print(f"{r:10s}{cells}{pov}{bef}  {goals[r]}")
+    if args.cold:
+        cache = out / "cold-cache"
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
+        cpu, wall = _timed([*_fray(args.after), "render", "showcase", "-W", "64", "-H", "48", "-o",
+                            str(out / "cold.exr"), "--quiet"], env=env)
+        print(f"first run (empty numba cache, showcase 64x48): {cpu:.1f} s CPU, {wall:.1f} s "
+              "wall; goal <= 20 s or progress lines (fray warmup)")
     shutil.rmtree(out, ignore_errors=True)
 
 
