@@ -13,7 +13,7 @@ import sys
 import traceback
 import warnings
 
-from . import image, imageproc, mesh, render, swatches
+from . import image, imageproc, mesh, render, swatches, warmup
 from .common import EXIT_BAD_INPUT, CliError, Parser, one_line
 from .imageproc import _FILTER_OPS  # noqa: F401  (its test keeps the help text in step)
 
@@ -29,6 +29,7 @@ def _parser():
     sub = p.add_subparsers(dest="command")
     render.add_parsers(sub, debug)
     image._image_parser(sub, debug)
+    warmup._warmup_parser(sub, debug)
     swatches._swatches_parser(sub, debug)
     mesh._mesh_parser(sub, debug)
     mesh._particles_parser(sub, debug)
@@ -42,7 +43,7 @@ COMMANDS = {
     "render": render._render, "scenes": render._scenes, "info": render._info,
     "image": image._image, "swatches": swatches._swatches, "mesh": mesh._mesh,
     "particles": mesh._particles, "filter": imageproc._filter, "synth": imageproc._synth,
-    "snake": imageproc._snake,
+    "snake": imageproc._snake, "warmup": warmup._warmup,
 }
 
 

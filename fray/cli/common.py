@@ -56,6 +56,16 @@ def exposure(s):
         raise argparse.ArgumentTypeError(str(e)) from None
 
 
+def threshold(s):
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {s!r}") from None
+    if not v >= 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {s}")
+    return v
+
+
 def output(s):
     if not s:
         raise argparse.ArgumentTypeError("the output file name is empty")

@@ -7,7 +7,7 @@ import os
 import sys
 from pathlib import Path
 
-from .common import CliError, exposure, output, positive, seed
+from .common import CliError, exposure, output, positive, seed, threshold
 
 
 def _integrators():
@@ -30,6 +30,12 @@ def add_parsers(sub, debug):
     r.add_argument("--spp", type=positive(int), default=1,
                    help="samples per pixel (default 1: a quick preview at pixel centres; "
                         "16 for a final, anti-aliased image)")
+    r.add_argument("--aa", type=threshold, default=None, metavar="THRESHOLD",
+                   help="adaptive anti-aliasing: refine pixels whose colour differs from a "
+                        "neighbour's by more than THRESHOLD (|dR|+|dG|+|dB|, like POV-Ray's "
+                        "+A0.3)")
+    r.add_argument("--aa-depth", type=positive(int), default=2, metavar="D",
+                   help="refinement levels of --aa (level L adds 4**L samples; default 2)")
     r.add_argument("--seed", type=seed, default=0)
     r.add_argument("--threads", type=positive(int), default=None)
     r.add_argument("--integrator", choices=_integrators(), default="whitted",
@@ -126,11 +132,12 @@ def _outputs(args, path):
 
 def _load(args):
     """Check the sizes, find and run the scene module: (scene, its path, output path)."""
-    from ..engine.renderer import _check_size
+    from ..engine.renderer import _check_aa, _check_size
     from ..scene.loader import SceneError, find_scene, load_scene, parse_sets
 
     try:
         _check_size(args.width, args.height, args.spp)
+        _check_aa(args.aa, args.aa_depth, args.spp)
     except ValueError as e:
         raise CliError(f"render: {e}") from e
     try:
@@ -186,7 +193,8 @@ def _render(args):
             with interrupt_on_stop(received):
                 img = fray.render(scene, args.width, args.height, spp=args.spp,
                                   seed=args.seed, threads=args.threads, progress=progress,
-                                  scene_path=str(path), integrator=args.integrator)
+                                  scene_path=str(path), integrator=args.integrator,
+                                  aa=args.aa, aa_depth=args.aa_depth)
         except fray.RenderInterrupted as e:
             return _keep_partial(e.image, out, args, received, late)
         except KeyboardInterrupt:  # before the first band: nothing to keep
@@ -201,8 +209,10 @@ def _render(args):
         except OutputError as e:
             raise CliError(str(e)) from e
     st = img.stats
+    spp = f"{args.spp} spp" if args.aa is None else \
+        f"aa {args.aa:g} ({img.metadata['samples'] / (args.width * args.height):.2f} spp)"
     print(f"{' and '.join(str(w) for w in written)}: {args.width}x{args.height}, "
-          f"{args.spp} spp, {img.metadata['render_time']:.2f} s", file=sys.stderr)
+          f"{spp}, {img.metadata['render_time']:.2f} s", file=sys.stderr)
     if st.step_limit:
         print(f"fray: warning: {st.step_limit} rays hit the implicit tracer's step limit",
               file=sys.stderr)
