@@ -15,7 +15,7 @@ import math
 import numba
 
 __all__ = ["load3", "store3", "add", "sub", "neg", "scale", "div", "dot", "cross", "length",
-           "normalize", "normalize_or", "face_forward", "reflect", "refract"]
+           "normalize", "normalize_or", "face_forward", "reflect", "refract", "fresnel"]
 
 
 @numba.njit(inline="always", cache=True)
@@ -113,3 +113,15 @@ def refract(d, n, eta, cos_i, cos_t):
     (both from the Fresnel term): eta d + (eta cos_i - cos_t) n, unnormalised."""
     k = eta * cos_i - cos_t
     return eta * d[0] + k * n[0], eta * d[1] + k * n[1], eta * d[2] + k * n[2]
+
+
+@numba.njit(cache=True, inline="always")
+def fresnel(cos_i, eta):
+    """Unpolarised Fresnel reflectance; eta = n_incident / n_transmitted; 1 on TIR."""
+    sin2_t = eta * eta * (1.0 - cos_i * cos_i)
+    if sin2_t >= 1.0:
+        return 1.0, 0.0
+    cos_t = math.sqrt(1.0 - sin2_t)
+    rs = (eta * cos_i - cos_t) / (eta * cos_i + cos_t)
+    rp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t)
+    return 0.5 * (rs * rs + rp * rp), cos_t

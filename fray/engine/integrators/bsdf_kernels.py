@@ -31,8 +31,7 @@ from ..layout import (
     MAT_SPECULAR,
     MAT_TRANSMISSION,
 )
-from ..vecmath import add, dot, load3, normalize, reflect, refract, scale, store3
-from .whitted_kernels import _fresnel
+from ..vecmath import add, dot, fresnel, load3, normalize, reflect, refract, scale, store3
 
 __all__ = ["lobe_weights", "coat_reflectance", "eval_base", "sample", "frame",
            "eval_batch", "sample_batch"]
@@ -59,7 +58,7 @@ def coat_reflectance(materials, m, cos_o):
     ks = materials[m, MAT_SPECULAR]
     if ks <= 0.0 or materials[m, MAT_METALLIC] > 0.0:
         return 0.0
-    return ks * _fresnel(cos_o, 1.0 / materials[m, MAT_IOR])[0]
+    return ks * fresnel(cos_o, 1.0 / materials[m, MAT_IOR])[0]
 
 
 @numba.njit(cache=True, inline="always")
@@ -133,7 +132,7 @@ def sample(materials, m, d, n, ng, entering, u_lobe, u_fresnel, u1, u2):
     # smooth dielectric: Fresnel reflection or refraction (radiance scales by eta^2)
     ior = materials[m, MAT_IOR]
     eta = 1.0 / ior if entering else ior
-    f, cos_t = _fresnel(cos_o, eta)
+    f, cos_t = fresnel(cos_o, eta)
     if u_fresnel < f:
         wi = normalize(reflect(d, n, cos_o))
         if dot(ng, wi) <= 0.0:

@@ -42,6 +42,7 @@ from ..vecmath import (
     cross,
     div,
     dot,
+    fresnel,
     length,
     load3,
     neg,
@@ -186,18 +187,6 @@ def light_samples(a, b, idx, mrow, pos, lift, normal, geo_normal, dirs, material
                 k += 1
 
 
-@numba.njit(cache=True, inline="always")
-def _fresnel(cos_i, eta):
-    """Unpolarised Fresnel reflectance; eta = n_incident / n_transmitted; 1 on TIR."""
-    sin2_t = eta * eta * (1.0 - cos_i * cos_i)
-    if sin2_t >= 1.0:
-        return 1.0, 0.0
-    cos_t = math.sqrt(1.0 - sin2_t)
-    rs = (eta * cos_i - cos_t) / (eta * cos_i + cos_t)
-    rp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t)
-    return 0.5 * (rs * rs + rp * rp), cos_t
-
-
 @numba.njit(cache=True, nogil=True)
 def scatter(a, b, idx, mrow, pos, normal, geo_normal, dirs, materials, weight, offset,
             r_orig, r_dir, r_w, t_orig, t_dir, t_w):
@@ -228,7 +217,7 @@ def scatter(a, b, idx, mrow, pos, normal, geo_normal, dirs, materials, weight, o
         cos_t = 0.0
         eta = 1.0 / ior if entering else ior
         if trans > 0.0:
-            f, cos_t = _fresnel(cos_i, eta)
+            f, cos_t = fresnel(cos_i, eta)
             wr = trans * f
             wt = trans * (1.0 - f)
         for c in range(3):
