@@ -22,7 +22,8 @@ test: $(STAMP) lint
 	$(VENV)/bin/pytest -q
 
 references: $(STAMP)
-	FRAY_UPDATE_REFERENCES=1 $(VENV)/bin/pytest -q tests/test_reference_images.py
+	FRAY_UPDATE_REFERENCES=1 $(VENV)/bin/pytest -q tests/test_reference_images.py \
+	  tests/image/test_whirl_reference.py
 
 gallery: $(STAMP)
 	mkdir -p renders/gallery
