@@ -15,7 +15,8 @@ from ..expr import compile_tape, gradient
 from ..expr.kernels import eval_points
 from ..expr.node import nodes_in_order
 from ..expr.ops import JUMPS as _JUMPS
-from .implicit_kernels import FLAG_NAN, STATUS_LIMIT, clip_to_box, march
+from .clip_kernels import clip_to_box
+from .implicit_kernels import FLAG_NAN, STATUS_LIMIT, march
 
 __all__ = ["ImplicitSurface", "TraceStats"]
 

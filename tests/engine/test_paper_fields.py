@@ -30,7 +30,7 @@ def _primary_rays(scene):
 
 def _brute(surface, o, d, step):
     """First root along each ray by fixed steps of `step`, then 60 bisections."""
-    from fray.engine.implicit_kernels import clip_to_box
+    from fray.engine.clip_kernels import clip_to_box
 
     n = len(o)
     t0, t1 = np.empty(n), np.empty(n)
