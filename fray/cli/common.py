@@ -75,3 +75,23 @@ def output(s):
 def one_line(message: str) -> str:
     """A message from anywhere (an exception raised by a scene, say) on a single line."""
     return " / ".join(part.strip() for part in str(message).splitlines() if part.strip())
+
+
+def output_path(given, default_name, suffixes, kind):
+    """The output file: `given`, or renders/<default_name> (its folder made); its suffix
+    one of `suffixes` (`kind` names them in the error), and checked writable before any
+    work, so a failure cannot come after the work is done."""
+    from pathlib import Path
+
+    from ..io.atomic import check_writable
+
+    out = Path(given) if given else Path("renders") / default_name
+    if out.suffix.lower() not in suffixes:
+        raise CliError(f"output must be {kind}, got {out}")
+    try:
+        if not given:
+            out.parent.mkdir(parents=True, exist_ok=True)
+        check_writable(out)
+    except (OSError, ValueError) as e:
+        raise CliError(str(e)) from e
+    return out

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
-from .common import CliError, output, positive, seed
+from .common import CliError, output, output_path, positive, seed
 
 
 def _image_parser(sub, debug):
@@ -27,7 +26,6 @@ def _image_parser(sub, debug):
 def _image(args):
     """`fray image`: load the module's image(), render it, save EXR (float) + PNG."""
     from ..image import ImageError, render_image
-    from ..io.atomic import check_writable
     from ..scene.loader import SceneError, load_scene, parse_sets
 
     try:
@@ -35,12 +33,7 @@ def _image(args):
         if not callable(fn):
             raise SceneError(f"{path}: image() returned {type(fn).__name__}, expected a "
                              "function (x, y) -> colour")
-        out = Path(args.output) if args.output else Path("renders") / f"{path.stem}.exr"
-        if out.suffix.lower() != ".exr":
-            raise SceneError(f"output must be an .exr file, got {out}")
-        if not args.output:
-            out.parent.mkdir(parents=True, exist_ok=True)
-        check_writable(out)
+        out = output_path(args.output, f"{path.stem}.exr", (".exr",), "an .exr file")
         img = render_image(fn, args.width, args.height, spp=args.spp, seed=args.seed,
                            backend=args.backend, metadata={"scene": str(path)})
         written = img.save(out)

@@ -4,26 +4,16 @@ from __future__ import annotations
 
 import os
 import sys
-from pathlib import Path
 
-from .common import CliError, output, positive, seed
+from .common import CliError, output, output_path, positive, seed
 
 
 def _mesh_output(args, path, default_ext):
-    """The output path, checked (format, folder) before any work."""
-    from ..io.atomic import check_writable
+    """The mesh file, checked (format, folder) before any work."""
     from ..io.meshfiles import FORMATS
 
-    out = Path(args.output) if args.output else Path("renders") / f"{path.stem}{default_ext}"
-    if out.suffix.lower() not in FORMATS:
-        raise CliError(f"output must be an .obj or .ply file, got {out}")
-    try:
-        if not args.output:
-            out.parent.mkdir(parents=True, exist_ok=True)
-        check_writable(out)
-    except (OSError, ValueError) as e:
-        raise CliError(str(e)) from e
-    return out
+    return output_path(args.output, f"{path.stem}{default_ext}", FORMATS,
+                       "an .obj or .ply file")
 
 
 def _mesh_parser(sub, debug):
