@@ -20,6 +20,7 @@ import numpy as np
 from embreex import rtcore_scene
 from embreex.mesh_construction import TriangleMesh
 
+from fray import look_at
 from fray.engine.embree import MeshAccelerator
 from fray.geometry.mesh import Mesh
 from fray.geometry.primitives import sphere
@@ -32,18 +33,7 @@ WIDTH, HEIGHT = 640, 480
 def pinhole_rays(width: int = WIDTH, height: int = HEIGHT, eye=(0.0, 0.0, 3.0),
                  target=(0.0, 0.0, 0.0), fov_deg: float = 40.0):
     """Row-major primary rays through pixel centres: (origins, unit directions), float64."""
-    eye, target = np.asarray(eye, float), np.asarray(target, float)
-    forward = (target - eye) / np.linalg.norm(target - eye)
-    right = np.cross(forward, [0.0, 1.0, 0.0])
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
-    half = np.tan(np.radians(fov_deg) / 2)
-    x = ((np.arange(width) + 0.5) / width * 2 - 1) * half * width / height
-    y = (1 - (np.arange(height) + 0.5) / height * 2) * half
-    d = forward + x[None, :, None] * right + y[:, None, None] * up
-    d = d.reshape(-1, 3)
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    return np.broadcast_to(eye, d.shape).copy(), d
+    return look_at(eye, target, fov=fov_deg).pixel_rays(width, height)
 
 
 def _best(fn, repeats: int) -> float:

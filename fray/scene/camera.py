@@ -41,6 +41,18 @@ class Camera:
         u = np.cross(r, f)
         return eye, r, u, f
 
+    def pixel_rays(self, width, height):
+        """(origins (n, 3), unit directions (n, 3)) through the pixel centres, row-major,
+        n = width * height: the renderer's rays at 1 spp, in NumPy, for scripts, tests
+        and benchmarks that trace by hand."""
+        eye, r, u, f = self.basis()
+        half = np.tan(np.radians(self.fov) / 2)
+        x = ((np.arange(width) + 0.5) / width * 2 - 1) * half * width / height
+        y = (1 - (np.arange(height) + 0.5) / height * 2) * half
+        d = (f + x[None, :, None] * r + y[:, None, None] * u).reshape(-1, 3)
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        return np.broadcast_to(eye, d.shape).copy(), d
+
 
 def look_at(eye, target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0), fov=40.0) -> Camera:
     """A camera at `eye` aimed at `target`; `fov` is the vertical angle in degrees."""

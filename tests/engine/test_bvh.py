@@ -7,6 +7,7 @@ import time
 import numpy as np
 import pytest
 
+import fray
 from fray.engine import quadric_layout as ql
 from fray.engine.bvh import BVH, QuadricAccelerator
 from fray.engine.embree import MeshAccelerator
@@ -128,17 +129,7 @@ def test_rays_validated():
 
 
 def camera(width, height, eye, target, fov=40.0):
-    eye, target = np.asarray(eye, float), np.asarray(target, float)
-    f = (target - eye) / np.linalg.norm(target - eye)
-    r = np.cross(f, [0, 1.0, 0])
-    r /= np.linalg.norm(r)
-    u = np.cross(r, f)
-    half = np.tan(np.radians(fov) / 2)
-    x = ((np.arange(width) + 0.5) / width * 2 - 1) * half * width / height
-    y = (1 - (np.arange(height) + 0.5) / height * 2) * half
-    xx, yy = np.meshgrid(x, y)
-    d = f + xx[..., None] * r + yy[..., None] * u
-    return np.broadcast_to(eye, (width * height, 3)), d.reshape(-1, 3)
+    return fray.look_at(eye, target, fov=fov).pixel_rays(width, height)
 
 
 @pytest.mark.parametrize("r0, r1, capped", [(0.6, 0.2, True), (0.5, 0.0, True),

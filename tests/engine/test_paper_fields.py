@@ -18,14 +18,7 @@ W, H = 320, 240
 
 
 def _primary_rays(scene):
-    eye, r, u, f = scene.camera.basis()
-    th = np.tan(np.radians(scene.camera.fov) / 2)
-    xs = ((np.arange(W) + 0.5) / W * 2 - 1) * th * W / H
-    ys = (1 - (np.arange(H) + 0.5) / H * 2) * th
-    d = f + xs[None, :, None] * r + ys[:, None, None] * u
-    d = d.reshape(-1, 3)
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    return np.broadcast_to(eye, d.shape).copy(), d
+    return scene.camera.pixel_rays(W, H)
 
 
 def _brute(surface, o, d, step):

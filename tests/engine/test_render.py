@@ -415,3 +415,19 @@ def test_cli_integrator_option(tmp_path, capsys):
     assert len(err.strip().splitlines()) == 1
     assert "--integrator" in err and "'nope'" in err and "whitted" in err
     assert not (tmp_path / "x.exr").exists()
+
+
+def test_camera_pixel_rays_are_the_renderers_rays():
+    """Camera.pixel_rays (NumPy, for hand tracing) and the camera kernel give the same
+    rays at 1 spp."""
+    from fray.engine.kernels import camera_rays
+
+    cam = fray.look_at((1.0, 2.0, 5.0), (0.0, 0.3, 0.0), fov=35)
+    w, h = 17, 11
+    o, d = cam.pixel_rays(w, h)
+    eye, r, u, f = cam.basis()
+    dirs = np.empty((w * h, 3))
+    camera_rays(0, w * h, r, u, f, np.tan(np.radians(cam.fov) / 2), w, h,
+                np.arange(w * h, dtype=np.int64), 1, 0, dirs)
+    np.testing.assert_allclose(d, dirs, atol=1e-14)
+    np.testing.assert_array_equal(o, np.broadcast_to(eye, o.shape))
