@@ -10,6 +10,7 @@ Kernels run nogil in chunks on the accelerator's threads (`Band.each`).
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numba
 import numpy as np
@@ -59,6 +60,19 @@ def _check_aa(aa, aa_depth, spp):
         raise ValueError(f"adaptive anti-aliasing starts from 1 sample per pixel; got spp={spp}")
 
 
+def _window(region, width, height, pad):
+    """(x0, y0, x1, y1) of `region` (default: the whole image) checked against the image,
+    and the window actually rendered: grown by `pad` pixels each way, within the image."""
+    x0, y0, x1, y1 = (0, 0, width, height) if region is None else region
+    if not all(isinstance(v, int | np.integer) and not isinstance(v, bool)
+               for v in (x0, y0, x1, y1)) or not (0 <= x0 < x1 <= width
+                                                  and 0 <= y0 < y1 <= height):
+        raise ValueError(f"region must be (x0, y0, x1, y1) with 0 <= x0 < x1 <= {width} and "
+                         f"0 <= y0 < y1 <= {height}, got {region!r}")
+    return (x0, y0, x1, y1), (max(0, x0 - pad), max(0, y0 - pad), min(width, x1 + pad),
+                              min(height, y1 + pad))
+
+
 def render_band(band: Band, integrator, width, height, grid=0):
     """(radiance (n, 3), first hits) of the band's n = len(pixels) * spp samples: camera
     rays, their closest hits, and the integrator's radiance for them. With `grid` > 0
@@ -80,7 +94,8 @@ def render_band(band: Band, integrator, width, height, grid=0):
 
 
 def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=None,
-           bands=None, scene_path=None, integrator="whitted", aa=None, aa_depth=2) -> Image:
+           bands=None, scene_path=None, integrator="whitted", aa=None, aa_depth=2,
+           region=None) -> Image:
     """Render `scene`; returns an `Image` (beauty, alpha, depth/normal/albedo/object_id).
 
     The same scene, size, spp and seed give a bit-identical image for any thread count.
@@ -88,42 +103,52 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     of `integrators.INTEGRATORS`. `aa` (a colour threshold, e.g. 0.3) turns on adaptive
     anti-aliasing (`adaptive.refine`) up to `aa_depth` levels after a first pass of one
     sample per pixel; then `spp` must be 1, and the image gets a `samples` AOV.
+    `region` (x0, y0, x1, y1) renders only that tile of the width x height image, with
+    the very pixels of the whole render: random numbers are keyed by the image's pixel
+    index. With `aa` the tile is rendered padded by `aa_depth` pixels and cropped, since
+    refinement at level L looks L pixels away.
     """
     _check_size(width, height, spp, seed)
     _check_aa(aa, aa_depth, spp)
+    (x0, y0, x1, y1), (wx0, wy0, wx1, wy1) = _window(region, width, height,
+                                                     0 if aa is None else aa_depth)
+    tw, th = wx1 - wx0, wy1 - wy0  # the rendered window; window pixel i is image pixel image_pixels(i)
+
+    def image_pixels(local):
+        return (wy0 + local // tw) * width + wx0 + local % tw
     shade = get_integrator(integrator)
     start = time.perf_counter()
     if threads is not None:
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     built = build(scene, threads=threads)
     stats = TraceStats()
-    beauty = np.zeros((height * width, 3))
-    alpha = np.zeros(height * width)
-    depth = np.full(height * width, np.inf)
-    normal = np.zeros((height * width, 3))
-    albedo = np.zeros((height * width, 3))
-    object_id = np.full(height * width, -1.0)
-    rows_per_band = bands or max(1, min(height, 65536 // max(1, width * spp) + 1))
+    beauty = np.zeros((th * tw, 3))
+    alpha = np.zeros(th * tw)
+    depth = np.full(th * tw, np.inf)
+    normal = np.zeros((th * tw, 3))
+    albedo = np.zeros((th * tw, 3))
+    object_id = np.full(th * tw, -1.0)
+    rows_per_band = bands or max(1, min(th, 65536 // max(1, tw * spp) + 1))
     done_rows = 0
     counts = None
     interrupted = False
     try:
-        for y0 in range(0, height, rows_per_band):
-            y1 = min(height, y0 + rows_per_band)
-            pixels = np.arange(y0 * width, y1 * width, dtype=np.int64)
-            band = Band(built, scene, pixels, spp, seed, stats)
+        for r0 in range(0, th, rows_per_band):
+            r1 = min(th, r0 + rows_per_band)
+            local = np.arange(r0 * tw, r1 * tw, dtype=np.int64)
+            band = Band(built, scene, image_pixels(local), spp, seed, stats)
             rad, first = render_band(band, shade, width, height)
-            beauty[pixels] = rad if spp == 1 else rad.reshape(-1, spp, 3).mean(axis=1)
-            band.each(first_hit_aovs, len(pixels), pixels, spp, first.obj, first.t,
+            beauty[local] = rad if spp == 1 else rad.reshape(-1, spp, 3).mean(axis=1)
+            band.each(first_hit_aovs, len(local), local, spp, first.obj, first.t,
                       first.normal, built.materials, alpha, depth, normal, albedo, object_id)
-            textured_albedo(built, first, pixels, spp, albedo)
-            done_rows = y1
+            textured_albedo(built, first, local, spp, albedo)
+            done_rows = r1
             if progress is not None:
-                progress(done_rows, height)
-        if aa is not None:
-            counts = refine(built, scene, shade,
-                            lambda b, f, g: render_band(b, f, width, height, g),
-                            width, height, seed, stats, float(aa), aa_depth, beauty, alpha)
+                progress(done_rows, th)
+        if aa is not None:  # refine sees the window as its image, the kernels the image
+            counts = refine(built, scene, shade, lambda b, f, g: render_band(
+                                replace(b, pixels=image_pixels(b.pixels)), f, width, height, g),
+                            tw, th, seed, stats, float(aa), aa_depth, beauty, alpha)
     except KeyboardInterrupt:
         interrupted = True
     elapsed = time.perf_counter() - start
@@ -135,18 +160,24 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
         "nan_rays": stats.nan_rays,
         "texture_nan_hits": getattr(built.texturing, "nan_hits", 0),
     }
+    if region is not None:
+        meta["region"] = [int(v) for v in (x0, y0, x1, y1)]
+
+    def tile(a):  # the asked-for tile of a window-sized plane
+        return a.reshape(th, tw, *a.shape[1:])[y0 - wy0:y1 - wy0, x0 - wx0:x1 - wx0]
+
+    def crop(a):
+        return tile(a).astype(np.float32)
+
     aovs = {}
     if aa is not None:
-        meta.update(aa=float(aa), aa_depth=aa_depth, samples=int(counts.sum())
-                    if counts is not None else done_rows * width)
+        meta.update(aa=float(aa), aa_depth=aa_depth, samples=int(tile(counts).sum())
+                    if counts is not None else done_rows * tw)
         if counts is not None:
-            aovs["samples"] = counts.reshape(height, width).astype(np.float32)
-    img = Image(beauty.reshape(height, width, 3).astype(np.float32),
-                alpha.reshape(height, width).astype(np.float32),
-                {"depth": depth.reshape(height, width).astype(np.float32),
-                 "normal": normal.reshape(height, width, 3).astype(np.float32),
-                 "albedo": albedo.reshape(height, width, 3).astype(np.float32),
-                 "object_id": object_id.reshape(height, width).astype(np.float32), **aovs},
+            aovs["samples"] = crop(counts)
+    img = Image(crop(beauty), crop(alpha),
+                {"depth": crop(depth), "normal": crop(normal), "albedo": crop(albedo),
+                 "object_id": crop(object_id), **aovs},
                 meta)
     img.stats = stats
     if interrupted:
