@@ -1,4 +1,10 @@
-"""The paper's Fig. 4: an extruded square twisted into a screw, Torsion(1.4, bbox)."""
+"""The paper's Fig. 4: an extruded square twisted into a screw, Torsion(1.4, bbox).
+
+Animated (`fray animate screw`): the twist swings by `swing` radians per unit of height
+about 1.4 once every `period` seconds, Torsion(p(t)); t = 0 is the paper's still.
+"""
+
+import math
 
 import fray
 from fray import cos, max, sin
@@ -15,8 +21,8 @@ def bbox(x, y, z):
     return max(abs(x) - 1, abs(z) - 1)  # the extruded square
 
 
-def scene(twist=1.4, height=2.0):
-    screw = torsion(twist, bbox)
+def scene(twist=1.4, height=2.0, t=0.0, swing=1.0, period=5.0):
+    screw = torsion(twist + swing * math.sin(2 * math.pi * t / period), bbox)
     capped = lambda x, y, z: max(screw(x, y, z), abs(y) - height)  # noqa: E731
     return fray.Scene(
         camera=fray.look_at((0.0, 1.5, 9.0), (0.0, 0.0, 0.0), fov=35),

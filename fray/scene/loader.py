@@ -133,8 +133,11 @@ def parse_sets(items) -> dict:
     return params
 
 
-def load_scene(spec: str, params: dict | None = None, entry: str = "scene"):
-    """Import the scene module named by `spec` and call its `scene(**params)`."""
+def load_scene(spec: str, params: dict | None = None, entry: str = "scene", t=None,
+               frame=None):
+    """Import the scene module named by `spec` and call its `scene(**params)`; an
+    animation's time `t` (seconds) and `frame` number go to the parameters of those
+    names where `scene()` has them (explicit `params` win)."""
     path = find_scene(spec)
     module = _import(path)
     fn = getattr(module, entry, None)
@@ -142,6 +145,9 @@ def load_scene(spec: str, params: dict | None = None, entry: str = "scene"):
         raise SceneError(f"{path}: defines no {entry}() function")
     params = params or {}
     sig = inspect.signature(fn)
+    timing = {k: v for k, v in (("t", t), ("frame", frame))
+              if v is not None and k in sig.parameters}
+    params = {**timing, **params}
     accepts_any = any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values())
     if not accepts_any:
         unknown = [k for k in params if k not in sig.parameters]
