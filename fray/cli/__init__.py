@@ -13,7 +13,7 @@ import sys
 import traceback
 import warnings
 
-from . import image, imageproc, mesh, render, swatches, warmup
+from . import animate, image, imageproc, mesh, render, swatches, warmup
 from .common import EXIT_BAD_INPUT, CliError, Parser, one_line
 from .imageproc import _FILTER_OPS  # noqa: F401  (its test keeps the help text in step)
 
@@ -28,6 +28,7 @@ def _parser():
                parents=[debug])
     sub = p.add_subparsers(dest="command")
     render.add_parsers(sub, debug)
+    animate._animate_parser(sub, debug)
     image._image_parser(sub, debug)
     warmup._warmup_parser(sub, debug)
     swatches._swatches_parser(sub, debug)
@@ -43,7 +44,7 @@ COMMANDS = {
     "render": render._render, "scenes": render._scenes, "info": render._info,
     "image": image._image, "swatches": swatches._swatches, "mesh": mesh._mesh,
     "particles": mesh._particles, "filter": imageproc._filter, "synth": imageproc._synth,
-    "snake": imageproc._snake, "warmup": warmup._warmup,
+    "snake": imageproc._snake, "warmup": warmup._warmup, "animate": animate._animate,
 }
 
 

@@ -46,6 +46,9 @@ def add_parsers(sub, debug):
     r.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="pass a parameter to the scene's scene() (repeatable)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    from ..distributed.cluster import add_cluster_arguments  # --dask, --workers: tiles
+
+    add_cluster_arguments(r)
     sub.add_parser("scenes", help="list the bundled scenes", parents=[debug])
     i = sub.add_parser("info", help="describe an EXR file: size, channels, metadata",
                        parents=[debug])
@@ -160,6 +163,10 @@ def _report_interrupt(signals, what) -> int:
 
 
 def _render(args):
+    if args.dask or args.workers:  # a still as tiles on Dask, assembled here
+        from .animate import render_tiled
+
+        return render_tiled(args, _load)
     import signal
 
     import fray  # --threads goes to fray.render (numba.set_num_threads), not the env

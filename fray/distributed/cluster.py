@@ -1,0 +1,139 @@
+"""Reaching a Dask cluster: an existing scheduler over TLS (`--dask ADDRESS` with the
+CA, certificate and key PEM files), or a `LocalCluster` of N worker processes
+(`--workers N`) that listens only on TLS with throw-away certificates.
+
+Local workers run one task at a time on one thread, with numba and the BLAS-like
+libraries capped at one thread, so N workers use N cores and do not oversubscribe.
+Their dashboard is off: nothing listens that is not encrypted and authenticated.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from contextlib import contextmanager
+from pathlib import Path
+
+__all__ = ["CONNECT_TIMEOUT", "add_cluster_arguments", "security", "open_client", "shut",
+           "connect", "connect_from_args"]
+
+CONNECT_TIMEOUT = 30.0  # seconds to reach a scheduler or to see a first worker
+
+# Thread caps for worker processes; set before numba is first imported there.
+_ONE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+               "OPENBLAS_NUM_THREADS": "1"}
+
+
+def add_cluster_arguments(p):
+    """The options of the commands that can run on Dask (`fray render`, `fray animate`)."""
+    from ..cli.common import positive
+    from .assembly import DEFAULT_TILE
+
+    g = p.add_argument_group("Dask (rendering across processes or machines)")
+    where = g.add_mutually_exclusive_group()
+    where.add_argument("--dask", metavar="ADDRESS", default=None,
+                       help="send the work to this Dask scheduler (e.g. tls://host:8786)")
+    where.add_argument("--workers", type=positive(int), default=None, metavar="N",
+                       help="start a local Dask cluster of N worker processes (TLS)")
+    g.add_argument("--tls-ca", metavar="PEM", help="CA certificate of the cluster (--dask)")
+    g.add_argument("--tls-cert", metavar="PEM", help="this client's certificate (--dask)")
+    g.add_argument("--tls-key", metavar="PEM",
+                   help="this client's private key, if not in --tls-cert (--dask)")
+    g.add_argument("--require-encryption", action="store_true",
+                   help="refuse any unencrypted connection (--dask)")
+    g.add_argument("--timeout", type=positive(float), default=24 * 3600.0, metavar="S",
+                   help="give up if the work is not done after S seconds (default: 1 day)")
+    g.add_argument("--tile", type=positive(int), default=DEFAULT_TILE, metavar="PIXELS",
+                   help=f"a still's tiles are PIXELS a side (default {DEFAULT_TILE})")
+
+
+def security(ca=None, cert=None, key=None, require_encryption=False):
+    """A `distributed.security.Security` from PEM files (each checked readable), or None
+    when no TLS option is given."""
+    from distributed.security import Security
+
+    if not (ca or cert or key or require_encryption):
+        return None
+    for what, f in (("CA certificate", ca), ("certificate", cert), ("key", key)):
+        if f is not None and not (Path(f).is_file() and os.access(f, os.R_OK)):
+            raise ValueError(f"TLS {what} {f}: no such readable file")
+    if (ca is None) != (cert is None):
+        raise ValueError("TLS needs both the CA certificate (--tls-ca) and this client's "
+                         "certificate (--tls-cert)")
+    return Security(tls_ca_file=ca, tls_client_cert=cert, tls_client_key=key,
+                    require_encryption=require_encryption)
+
+
+def _local_cluster(n):
+    from distributed import LocalCluster
+    from distributed.security import Security
+
+    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                        security=Security.temporary(), dashboard_address=None,
+                        host="127.0.0.1", env=dict(_ONE_THREAD),
+                        silence_logs=logging.ERROR)
+
+
+def open_client(address=None, workers=None, sec=None, timeout=CONNECT_TIMEOUT):
+    """(client, local cluster or None): a `distributed.Client` on the scheduler at
+    `address` (with Security `sec`), or on a new local cluster of `workers` processes,
+    once it has a worker (waiting at most `timeout` s for each step)."""
+    from distributed import Client
+
+    cluster = _local_cluster(workers) if workers else None
+    try:
+        if cluster is not None:
+            client = Client(cluster, security=cluster.security, timeout=timeout)
+        else:
+            client = Client(address, security=sec, timeout=timeout)
+    except BaseException:
+        if cluster is not None:
+            cluster.close(timeout=timeout)
+        raise
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except BaseException:
+        shut(client, cluster)
+        raise
+    return client, cluster
+
+
+def shut(client, cluster, timeout=CONNECT_TIMEOUT):
+    """Close the client, then the local cluster if there is one."""
+    try:
+        client.close(timeout=timeout)
+    finally:
+        if cluster is not None:
+            cluster.close(timeout=timeout)
+
+
+@contextmanager
+def connect(address=None, workers=None, sec=None, timeout=CONNECT_TIMEOUT):
+    """`open_client` as a context: the client is closed (and the local cluster) after."""
+    client, cluster = open_client(address, workers, sec, timeout)
+    try:
+        yield client
+    finally:
+        shut(client, cluster, timeout)
+
+
+@contextmanager
+def connect_from_args(args):
+    """`connect` for the parsed cluster options; failing to connect is one CliError line."""
+    from ..cli.common import CliError
+
+    try:
+        sec = security(args.tls_ca, args.tls_cert, args.tls_key, args.require_encryption)
+    except ValueError as e:
+        raise CliError(str(e)) from e
+    if args.dask is None and sec is not None:
+        raise CliError("the TLS options are for --dask; --workers makes its own certificates")
+    where = args.dask or f"a local cluster of {args.workers} workers"
+    try:
+        client, cluster = open_client(args.dask, args.workers, sec)
+    except (OSError, TimeoutError, ValueError, TypeError) as e:
+        raise CliError(f"cannot reach {where}: {type(e).__name__}: {e}") from e
+    try:
+        yield client
+    finally:
+        shut(client, cluster)
