@@ -63,14 +63,15 @@ def _check_aa(aa, aa_depth, spp):
 def _window(region, width, height, pad):
     """(x0, y0, x1, y1) of `region` (default: the whole image) checked against the image,
     and the window actually rendered: grown by `pad` pixels each way, within the image."""
-    x0, y0, x1, y1 = (0, 0, width, height) if region is None else region
-    if not all(isinstance(v, int | np.integer) and not isinstance(v, bool)
-               for v in (x0, y0, x1, y1)) or not (0 <= x0 < x1 <= width
-                                                  and 0 <= y0 < y1 <= height):
+    box = (0, 0, width, height) if region is None else tuple(region)
+    if len(box) != 4 or not all(isinstance(v, int | np.integer) and not isinstance(v, bool)
+                                for v in box) or not (0 <= box[0] < box[2] <= width
+                                                      and 0 <= box[1] < box[3] <= height):
         raise ValueError(f"region must be (x0, y0, x1, y1) with 0 <= x0 < x1 <= {width} and "
                          f"0 <= y0 < y1 <= {height}, got {region!r}")
-    return (x0, y0, x1, y1), (max(0, x0 - pad), max(0, y0 - pad), min(width, x1 + pad),
-                              min(height, y1 + pad))
+    x0, y0, x1, y1 = box
+    return box, (max(0, x0 - pad), max(0, y0 - pad), min(width, x1 + pad),
+                 min(height, y1 + pad))
 
 
 def render_band(band: Band, integrator, width, height, grid=0):
@@ -112,7 +113,7 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     _check_aa(aa, aa_depth, spp)
     (x0, y0, x1, y1), (wx0, wy0, wx1, wy1) = _window(region, width, height,
                                                      0 if aa is None else aa_depth)
-    tw, th = wx1 - wx0, wy1 - wy0  # the rendered window; window pixel i is image pixel image_pixels(i)
+    tw, th = wx1 - wx0, wy1 - wy0  # the window rendered, its pixel i the image's below
 
     def image_pixels(local):
         return (wy0 + local // tw) * width + wx0 + local % tw
