@@ -140,6 +140,8 @@ def _plan(args):
 
 def _animate(args):
     from ..distributed.tasks import frame_key, render_frame
+    from ..io.signals import interrupt_on_stop
+    from .render import _report_interrupt
 
     job, todo, paths = _plan(args)
     skipped = len(paths) - len(todo)
@@ -147,16 +149,17 @@ def _animate(args):
         print(f"fray: {skipped} of {len(paths)} frames already on disk (--force renders "
               "them again)", file=sys.stderr)
     done: list[dict] = []
+    received: list[int] = []
     try:
-        if args.dask or args.workers:
-            _on_dask(args, done.append, "frame", [
-                (render_frame, (job, n, p), frame_key(job, n)) for n, p in todo])
-        else:
-            _in_process(args, done.append, [(render_frame, (job, n, p)) for n, p in todo])
+        with interrupt_on_stop(received):  # SIGTERM too
+            if args.dask or args.workers:
+                _on_dask(args, done.append, "frame", [
+                    (render_frame, (job, n, p), frame_key(job, n)) for n, p in todo])
+            else:
+                _in_process(args, done.append, [(render_frame, (job, n, p)) for n, p in todo])
     except KeyboardInterrupt:
-        print(f"fray: interrupted after {len(done)} of {len(todo)} frames; the finished "
-              f"ones are in {Path(paths[0]).parent}", file=sys.stderr)
-        return 130
+        return _report_interrupt(received, f"after {len(done)} of {len(todo)} frames; the "
+                                 f"finished ones are in {Path(paths[0]).parent}")
     seconds = sum(d["render_time"] for d in done)
     print(f"{Path(paths[0]).parent}: {len(done)} frames rendered ({seconds:.2f} s of "
           f"rendering), {skipped} kept", file=sys.stderr)

@@ -114,6 +114,8 @@ def _render(job: Job, t=None, frame=None, region=None):
                           threads=job.threads,
                           scene_path=job.path, integrator=job.integrator, aa=job.aa,
                           aa_depth=job.aa_depth, region=region)
+    except fray.RenderInterrupted:  # Ctrl-C in a render here: the frame is not kept
+        raise KeyboardInterrupt from None
     except Exception as e:  # raised by the scene's code (a field) or about its content
         raise SceneError(f"{where(e, Path(job.path))}: {type(e).__name__}: {e}") from None
     img.metadata["scene_time"] = round(made, 4)
