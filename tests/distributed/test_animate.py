@@ -3,7 +3,7 @@ the mosaic, and `fray animate` in this process (frames, skipping, the video, err
 
 import numpy as np
 import pytest
-from conftest import FPS, MOVING, H, W, reference, roundtrip, same_pixels
+from dask_helpers import FPS, MOVING, H, W, reference, roundtrip, same_pixels
 
 import fray
 from fray.cli import main

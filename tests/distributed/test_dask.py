@@ -5,7 +5,7 @@ import re
 import time
 
 import pytest
-from conftest import FPS, MOVING, H, W, reference, roundtrip, same_pixels
+from dask_helpers import FPS, MOVING, H, W, reference, roundtrip, same_pixels
 
 import fray
 from fray.cli import main
@@ -129,3 +129,26 @@ def test_scene_raising_on_a_worker_is_one_line_naming_its_line(client, tls_args,
     assert err.count("\n") == 1, err
     assert re.match(rf"fray: error: {re.escape(str(MOVING.resolve()))}:{line}: error in "
                     r"scene\(\): ZeroDivisionError: frame 3 cannot be made", err), err
+
+
+def test_ctrl_c_cancels_what_is_pending_and_keeps_what_is_done(client, tmp_path):
+    from fray.distributed.progress import run_all
+    from fray.distributed.tasks import frame_key, make_job, render_frame
+
+    _ready(client)
+    job = make_job(MOVING, width=W, height=H, fps=FPS, seed=5)
+    futures = [client.submit(render_frame, job, n, str(tmp_path / f"f{n}.exr"),
+                             key=frame_key(job, n), pure=True) for n in range(24)]
+
+    def interrupt(done):  # Ctrl-C as the first frame comes in
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_all(client, futures, interrupt, timeout=TIMEOUT, quiet=True)
+    distributed.wait(futures, timeout=TIMEOUT)  # cancelled ones count as done
+    assert any(f.cancelled() for f in futures)
+    for f in futures:
+        if f.status == "finished":  # written whole, and the single-process pixels
+            n = f.result()["frame"]
+            assert same_pixels(fray.Image.load(tmp_path / f"f{n}.exr"),
+                               roundtrip(reference(n, seed=5), tmp_path / "ref.exr"))
