@@ -145,10 +145,9 @@ def test_ctrl_c_cancels_what_is_pending_and_keeps_what_is_done(client, tmp_path)
 
     with pytest.raises(KeyboardInterrupt):
         run_all(client, futures, interrupt, timeout=TIMEOUT, quiet=True)
-    distributed.wait(futures, timeout=TIMEOUT)  # cancelled ones count as done
-    assert any(f.cancelled() for f in futures)
-    for f in futures:
-        if f.status == "finished":  # written whole, and the single-process pixels
-            n = f.result()["frame"]
-            assert same_pixels(fray.Image.load(tmp_path / f"f{n}.exr"),
-                               roundtrip(reference(n, seed=5), tmp_path / "ref.exr"))
+    assert sum(f.cancelled() for f in futures) >= 12  # 2 workers: most were pending
+    kept = [f.result(TIMEOUT)["frame"] for f in futures if f.status == "finished"]
+    assert kept  # the frame that came in before the Ctrl-C, at least
+    for n in kept:  # written whole, with the single-process pixels
+        assert same_pixels(fray.Image.load(tmp_path / f"f{n}.exr"),
+                           roundtrip(reference(n, seed=5), tmp_path / "ref.exr"))
