@@ -65,13 +65,21 @@ def security(ca=None, cert=None, key=None, require_encryption=False):
 
 
 def _local_cluster(n):
+    """N worker processes on 127.0.0.1, TLS only. Dask starts an HTTP server in the
+    scheduler and each worker even without a dashboard: they are given no routes."""
+    import dask
     from distributed import LocalCluster
     from distributed.security import Security
 
-    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                        security=Security.temporary(), dashboard_address=None,
-                        host="127.0.0.1", env=dict(_ONE_THREAD),
-                        silence_logs=logging.ERROR)
+    before_spawn = {**dask.config.get("distributed.nanny.pre-spawn-environ", {}),
+                    **_ONE_THREAD}  # numba reads its thread count when first imported
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": before_spawn,
+                          "distributed.scheduler.http.routes": [],
+                          "distributed.worker.http.routes": []}):
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                            security=Security.temporary(), dashboard_address=None,
+                            host="127.0.0.1", env=dict(_ONE_THREAD),
+                            silence_logs=logging.ERROR)
 
 
 def open_client(address=None, workers=None, sec=None, timeout=CONNECT_TIMEOUT):

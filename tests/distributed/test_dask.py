@@ -48,9 +48,17 @@ def _ready(client):
     client.wait_for_workers(2, timeout=TIMEOUT)  # after a kill, the nanny's restart
 
 
-def test_cluster_listens_only_on_tls(cluster):
+def test_cluster_listens_only_on_tls_and_caps_threads(cluster, client):
+    from urllib.error import HTTPError
+    from urllib.request import urlopen
+
     assert cluster.scheduler_address.startswith("tls://")
     assert all(w.worker_address.startswith("tls://") for w in cluster.workers.values())
+    port = client.scheduler_info()["services"]["dashboard"]  # Dask's HTTP server ...
+    with pytest.raises(HTTPError, match="404"):  # ... serves nothing: no dashboard
+        urlopen(f"http://127.0.0.1:{port}/health", timeout=5)
+    threads = client.run(lambda: __import__("numba").config.NUMBA_NUM_THREADS)
+    assert set(threads.values()) == {1}
 
 
 @pytest.mark.parametrize("aa", [None, 0.1])
