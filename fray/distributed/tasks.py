@@ -4,8 +4,8 @@ A task gets a `Job` (the scene file's path and content hash, its parameters and 
 render settings: a few hundred bytes) and imports the scene itself. Functions of a
 module loaded by path cannot be unpickled on a worker, and an Embree scene cannot be
 pickled at all, so neither ever travels. Each worker process keeps the last few scenes
-it made, keyed by content hash, parameters and time, so the tiles of a still import and
-run the scene module once per worker. Tasks are pure: the same job and key give the same
+it made and built, keyed by content hash, parameters and time, so the tiles of a still
+import, run and build the scene (BVH, Embree) once per worker. Tasks are pure: the same job and key give the same
 pixels (random numbers are keyed by pixel), so a retry or a recomputation after a lost
 worker is harmless, and a frame is written atomically, so readers never see half of one.
 """
@@ -76,7 +76,8 @@ def tile_key(job: Job, row: int, col: int) -> str:
 
 
 def _scene(job: Job, t=None, frame=None):
-    """The job's fray.Scene at (t, frame), made once per worker and kept."""
+    """[fray.Scene, its BuiltScene or None] of the job at (t, frame), made once per
+    worker and kept (the build is made by the first render)."""
     from ..scene.loader import SceneError, load_scene
 
     path = Path(job.path)
@@ -93,32 +94,38 @@ def _scene(job: Job, t=None, frame=None):
         _scenes.move_to_end(key)
         return _scenes[key]
     scene, _ = load_scene(str(path), dict(ast.literal_eval(job.params)), t=t, frame=frame)
-    _scenes[key] = scene
+    kept = _scenes[key] = [scene, None]
     while len(_scenes) > _KEEP:
         _scenes.popitem(last=False)
-    return scene
+    return kept
 
 
 def _render(job: Job, t=None, frame=None, region=None):
-    """Render the job's scene, or raise the scene's error as one SceneError line naming
-    its file:line."""
+    """Render the job's scene (built once per worker, so a still's tiles share the
+    BVH and Embree build), or raise the scene's error as one SceneError line naming its
+    file:line."""
     import fray
 
+    from ..engine.build import build
     from ..scene.loader import SceneError, where
 
     start = time.perf_counter()
-    scene = _scene(job, t, frame)
+    kept = _scene(job, t, frame)
     made = time.perf_counter() - start
     try:
-        img = fray.render(scene, job.width, job.height, spp=job.spp, seed=job.seed,
-                          threads=job.threads,
-                          scene_path=job.path, integrator=job.integrator, aa=job.aa,
-                          aa_depth=job.aa_depth, region=region)
+        if kept[1] is None:
+            kept[1] = build(kept[0], threads=job.threads)
+        built = kept[1]
+        counted = getattr(built.texturing, "nan_hits", 0)  # by earlier tiles
+        img = fray.render(kept[0], job.width, job.height, spp=job.spp, seed=job.seed,
+                          threads=job.threads, scene_path=job.path, integrator=job.integrator,
+                          aa=job.aa, aa_depth=job.aa_depth, region=region, built=built)
     except fray.RenderInterrupted:  # Ctrl-C in a render here: the frame is not kept
         raise KeyboardInterrupt from None
     except Exception as e:  # raised by the scene's code (a field) or about its content
         raise SceneError(f"{where(e, Path(job.path))}: {type(e).__name__}: {e}") from None
     img.metadata["scene_time"] = round(made, 4)
+    img.metadata["texture_nan_hits"] -= counted
     return img
 
 

@@ -96,7 +96,7 @@ def render_band(band: Band, integrator, width, height, grid=0):
 
 def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=None,
            bands=None, scene_path=None, integrator="whitted", aa=None, aa_depth=2,
-           region=None) -> Image:
+           region=None, built=None) -> Image:
     """Render `scene`; returns an `Image` (beauty, alpha, depth/normal/albedo/object_id).
 
     The same scene, size, spp and seed give a bit-identical image for any thread count.
@@ -107,7 +107,8 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     `region` (x0, y0, x1, y1) renders only that tile of the width x height image, with
     the very pixels of the whole render: random numbers are keyed by the image's pixel
     index. With `aa` the tile is rendered padded by `aa_depth` pixels and cropped, since
-    refinement at level L looks L pixels away.
+    refinement at level L looks L pixels away. `built` (`build(scene)`, made once)
+    spares each tile of a scene the build.
     """
     _check_size(width, height, spp, seed)
     _check_aa(aa, aa_depth, spp)
@@ -121,7 +122,7 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     start = time.perf_counter()
     if threads is not None:
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    built = build(scene, threads=threads)
+    built = build(scene, threads=threads) if built is None else built
     stats = TraceStats()
     beauty = np.zeros((th * tw, 3))
     alpha = np.zeros(th * tw)
