@@ -5,9 +5,10 @@ render settings: a few hundred bytes) and imports the scene itself. Functions of
 module loaded by path cannot be unpickled on a worker, and an Embree scene cannot be
 pickled at all, so neither ever travels. Each worker process keeps the last few scenes
 it made and built, keyed by content hash, parameters and time, so the tiles of a still
-import, run and build the scene (BVH, Embree) once per worker. Tasks are pure: the same job and key give the same
-pixels (random numbers are keyed by pixel), so a retry or a recomputation after a lost
-worker is harmless, and a frame is written atomically, so readers never see half of one.
+import, run and build the scene (BVH, Embree) once per worker. Tasks are pure: the same
+job and key give the same pixels (random numbers are keyed by pixel), so a retry or a
+recomputation after a lost worker is harmless, and a frame is written atomically, so
+readers never see half of one.
 """
 
 from __future__ import annotations
