@@ -110,9 +110,11 @@ def _job(args, path, threads):
 def _plan(args):
     """Check everything before the first ray: sizes, the scene at the first frame, the
     outputs. Returns (job, [(frame, path) to render], [all frame paths])."""
+    from ..distributed.cluster import check_arguments
     from ..engine.renderer import _check_aa, _check_size
     from ..scene.loader import SceneError, find_scene, load_scene, parse_sets
 
+    check_arguments(args)
     try:
         _check_size(args.width, args.height, args.spp, args.seed)
         _check_aa(args.aa, args.aa_depth, args.spp)
@@ -221,12 +223,14 @@ def render_tiled(args, load):
     """`fray render --dask/--workers`: the still as tiles on the cluster, assembled here
     into the single-process image; Ctrl-C keeps the finished tiles (OUT.partial.exr)."""
     from ..distributed.assembly import Mosaic, tile_grid
+    from ..distributed.cluster import check_arguments
     from ..distributed.tasks import render_tile, tile_key
     from ..io.atomic import OutputError
     from ..io.keep import save_final, save_partial
     from ..io.signals import interrupt_on_stop
     from .render import _report_interrupt
 
+    check_arguments(args)
     _scene, path, out = load(args)
     job = _job(args, path, 1)
     grid = tile_grid(args.width, args.height, args.tile)

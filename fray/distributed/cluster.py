@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 __all__ = ["CONNECT_TIMEOUT", "add_cluster_arguments", "security", "open_client", "shut",
-           "connect", "connect_from_args"]
+           "connect", "check_arguments", "connect_from_args"]
 
 CONNECT_TIMEOUT = 30.0  # seconds to reach a scheduler or to see a first worker
 
@@ -30,11 +30,12 @@ def add_cluster_arguments(p):
     from .assembly import DEFAULT_TILE
 
     g = p.add_argument_group("Dask (rendering across processes or machines)")
-    where = g.add_mutually_exclusive_group()
-    where.add_argument("--dask", metavar="ADDRESS", default=None,
-                       help="send the work to this Dask scheduler (e.g. tls://host:8786)")
-    where.add_argument("--workers", type=positive(int), default=None, metavar="N",
-                       help="start a local Dask cluster of N worker processes (TLS)")
+    # --dask or --workers: checked by connect_from_args, since argparse's parents (fray
+    # animate takes render's options) move a mutually exclusive group out of its group
+    g.add_argument("--dask", metavar="ADDRESS", default=None,
+                   help="send the work to this Dask scheduler (e.g. tls://host:8786)")
+    g.add_argument("--workers", type=positive(int), default=None, metavar="N",
+                   help="start a local Dask cluster of N worker processes (TLS)")
     g.add_argument("--tls-ca", metavar="PEM", help="CA certificate of the cluster (--dask)")
     g.add_argument("--tls-cert", metavar="PEM", help="this client's certificate (--dask)")
     g.add_argument("--tls-key", metavar="PEM",
@@ -125,17 +126,28 @@ def connect(address=None, workers=None, sec=None, timeout=CONNECT_TIMEOUT):
         shut(client, cluster, timeout)
 
 
-@contextmanager
-def connect_from_args(args):
-    """`connect` for the parsed cluster options; failing to connect is one CliError line."""
+def check_arguments(args):
+    """The Security of the parsed cluster options (None without TLS options), checked
+    before any work: one CliError line for a contradiction or a missing PEM file."""
     from ..cli.common import CliError
 
+    if args.dask and args.workers:
+        raise CliError("--dask and --workers: give one (a scheduler, or a local cluster)")
     try:
         sec = security(args.tls_ca, args.tls_cert, args.tls_key, args.require_encryption)
     except ValueError as e:
         raise CliError(str(e)) from e
     if args.dask is None and sec is not None:
         raise CliError("the TLS options are for --dask; --workers makes its own certificates")
+    return sec
+
+
+@contextmanager
+def connect_from_args(args):
+    """`connect` for the parsed cluster options; failing to connect is one CliError line."""
+    from ..cli.common import CliError
+
+    sec = check_arguments(args)
     where = args.dask or f"a local cluster of {args.workers} workers"
     try:
         client, cluster = open_client(args.dask, args.workers, sec)

@@ -66,6 +66,9 @@ def test_animate_here_renders_skips_and_encodes(warm, tmp_path, capsys):
     (["-o", "out/frame_##.png"], "must be .exr"),
     (["--set", "t=2"], "t and frame come from --frames"),
     (["--video", "clip.gif"], "--video must be"),
+    (["--dask", "tcp://127.0.0.1:1", "--workers", "2"], "--dask and --workers: give one"),
+    (["--dask", "tls://127.0.0.1:1", "--tls-ca", "none.pem"], "no such readable file"),
+    (["--workers", "2", "--require-encryption"], "the TLS options are for --dask"),
 ])
 def test_animate_refuses_before_any_work(tmp_path, monkeypatch, capsys, extra, message):
     monkeypatch.chdir(tmp_path)
