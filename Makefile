@@ -23,7 +23,7 @@ test: $(STAMP) lint
 
 references: $(STAMP)
 	FRAY_UPDATE_REFERENCES=1 $(VENV)/bin/pytest -q tests/test_reference_images.py \
-	  tests/image/test_whirl_reference.py
+	  tests/image/test_whirl_reference.py tests/engine/test_path_renders.py
 
 gallery: $(STAMP)
 	mkdir -p renders/gallery

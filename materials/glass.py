@@ -45,10 +45,12 @@ def Amber_Glass():
 
 @material
 def Frosted_Glass():
-    """Frosted glass: clear glass whose surface is roughened by a fine noise bump."""
+    """Frosted glass: clear glass whose surface is roughened by a fine noise bump (and,
+    under the path integrator, a GGX roughness of 0.4)."""
     from dataclasses import replace
 
-    return replace(_glass(1.5), bump=(lambda x, y, z: noise(60 * x, 60 * y, 60 * z), 0.01))
+    return replace(_glass(1.5), bump=(lambda x, y, z: noise(60 * x, 60 * y, 60 * z), 0.01),
+                   roughness=0.4)
 
 
 __getattr__ = missing(__name__, globals())

@@ -1,5 +1,6 @@
 """Metals, after POV-Ray's metals.inc: polished gold, copper, chrome, brass, silver,
-and brushed finishes whose fine scratches are a bump map of stretched noise."""
+and brushed finishes whose fine scratches are a bump map of stretched noise (and, under
+the path integrator, a GGX roughness)."""
 
 from fray.expr import noise
 from fray.scene.materials import Material
@@ -7,9 +8,9 @@ from fray.scene.materials import Material
 from . import material, missing
 
 
-def _metal(color, reflection=0.75, specular=0.8, shininess=150.0, bump=None):
+def _metal(color, reflection=0.75, specular=0.8, shininess=150.0, bump=None, roughness=0.0):
     return Material(color=color, diffuse=0.15, specular=specular, shininess=shininess,
-                    reflection=reflection, metallic=True, bump=bump)
+                    reflection=reflection, metallic=True, bump=bump, roughness=roughness)
 
 
 def _brushed(x, y, z):
@@ -51,14 +52,14 @@ def Silver():
 def Brushed_Aluminium():
     """Brushed aluminium: dull grey metal with fine scratches along x (a bump map)."""
     return _metal((0.91, 0.92, 0.92), reflection=0.45, specular=0.5, shininess=60.0,
-                  bump=(_brushed, 0.0015))
+                  bump=(_brushed, 0.0015), roughness=0.3)
 
 
 @material
 def Brushed_Steel():
     """Brushed stainless steel: darker, with scratches along x."""
     return _metal((0.66, 0.67, 0.68), reflection=0.5, specular=0.5, shininess=70.0,
-                  bump=(_brushed, 0.0015))
+                  bump=(_brushed, 0.0015), roughness=0.35)
 
 
 __getattr__ = missing(__name__, globals())

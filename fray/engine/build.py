@@ -129,6 +129,7 @@ def _material_row(mt):
     row[L.MAT_IOR] = mt.ior
     row[L.MAT_AMBIENT] = mt.ambient
     row[L.MAT_EMISSION:L.MAT_EMISSION + 3] = mt.emission
+    row[L.MAT_ROUGHNESS] = mt.roughness
     return row
 
 

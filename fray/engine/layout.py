@@ -9,6 +9,7 @@ column; its others follow it (``MAT_COLOR + c``, c in 0..2).
 __all__ = [
     "MAT_COLOR", "MAT_DIFFUSE", "MAT_SPECULAR", "MAT_SHININESS", "MAT_REFLECTION",
     "MAT_METALLIC", "MAT_TRANSMISSION", "MAT_IOR", "MAT_AMBIENT", "MAT_EMISSION",
+    "MAT_ROUGHNESS",
     "MATERIAL_WIDTH",
     "LIGHT_KIND", "LIGHT_POS", "LIGHT_EDGE1", "LIGHT_EDGE2", "LIGHT_RGB", "LIGHT_RADIUS",
     "LIGHT_SAMPLES", "LIGHT_WIDTH",
@@ -30,7 +31,8 @@ MAT_TRANSMISSION = 8  # Fresnel-weighted refraction; also how much shadow rays p
 MAT_IOR = 9
 MAT_AMBIENT = 10  # scales the scene's ambient light
 MAT_EMISSION = 11  # emitted r, g, b (3 columns)
-MATERIAL_WIDTH = 14
+MAT_ROUGHNESS = 14  # path integrator: GGX alpha = roughness^2 of coat, conductor, glass
+MATERIAL_WIDTH = 15
 
 # -- light table: one row per light (build.BuiltScene.lights) ----------------------------
 LIGHT_KIND = 0  # one of the LIGHT_* kinds below, as a float

@@ -42,6 +42,7 @@ _COLUMNS = {
     "transmission": (L.MAT_TRANSMISSION, 0.0, 1.0), "ior": (L.MAT_IOR, 1e-6, 100.0),
     "ambient": (L.MAT_AMBIENT, 0.0, MAX_BRIGHTNESS),
     "emission": (L.MAT_EMISSION, 0.0, MAX_BRIGHTNESS),
+    "roughness": (L.MAT_ROUGHNESS, 0.0, 1.0),
 }
 _DEFAULTS = Material()
 

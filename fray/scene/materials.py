@@ -1,4 +1,7 @@
-"""Whitted-style materials: Lambert + Blinn-Phong, mirror reflection, Fresnel glass.
+"""Materials: Lambert + Blinn-Phong, mirror reflection and Fresnel glass for the Whitted
+integrator; the path integrator reads the same fields as BSDF lobes
+(`engine.integrators.bsdf_kernels`), where `roughness` makes the coat, the mirror and
+the glass rough (GGX, alpha = roughness^2); Whitted ignores `roughness`.
 
 Every numeric field (and the colours) may be a constant or a texture: a function of the
 object-space point (`fray.textures`), evaluated per hit by `fray.engine.texturing`.
@@ -21,7 +24,7 @@ __all__ = ["Material", "TEXTURABLE", "matte", "plastic", "mirror", "metal", "gla
 
 # the fields a texture may drive, with their channel counts
 TEXTURABLE = {"color": 3, "diffuse": 1, "specular": 1, "shininess": 1, "reflection": 1,
-              "transmission": 1, "ior": 1, "ambient": 1, "emission": 3}
+              "transmission": 1, "ior": 1, "ambient": 1, "emission": 3, "roughness": 1}
 
 
 @dataclass(frozen=True)
@@ -36,6 +39,7 @@ class Material:
     ior: float = 1.5
     ambient: float = 1.0  # scales the scene's ambient light
     emission: tuple = (0.0, 0.0, 0.0)
+    roughness: float = 0.0  # path integrator only: GGX alpha = roughness^2; 0 = smooth
     bump: tuple | None = None  # (scalar texture, amount): normal tilted by its gradient
     name: str = ""  # for error messages and swatch labels
 
@@ -46,7 +50,7 @@ class Material:
         for name in ("color", "emission"):
             if not callable(getattr(self, name)):
                 check_colour(getattr(self, name), what + name)
-        for name in ("diffuse", "specular", "reflection", "transmission"):
+        for name in ("diffuse", "specular", "reflection", "transmission", "roughness"):
             if not callable(getattr(self, name)):
                 check_number(getattr(self, name), what + name, 0.0, 1.0)
         if not callable(self.shininess):

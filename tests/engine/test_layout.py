@@ -13,7 +13,7 @@ from fray.geometry.primitives import sphere
 # (first column, width) of every field, restated here rather than read from the module
 MATERIAL_SPANS = {"MAT_COLOR": 3, "MAT_DIFFUSE": 1, "MAT_SPECULAR": 1, "MAT_SHININESS": 1,
                   "MAT_REFLECTION": 1, "MAT_METALLIC": 1, "MAT_TRANSMISSION": 1,
-                  "MAT_IOR": 1, "MAT_AMBIENT": 1, "MAT_EMISSION": 3}
+                  "MAT_IOR": 1, "MAT_AMBIENT": 1, "MAT_EMISSION": 3, "MAT_ROUGHNESS": 1}
 LIGHT_SPANS = {"LIGHT_KIND": 1, "LIGHT_POS": 3, "LIGHT_EDGE1": 3, "LIGHT_EDGE2": 3,
                "LIGHT_RGB": 3, "LIGHT_RADIUS": 1, "LIGHT_SAMPLES": 1}
 VERTEX_SPANS = {"VTX_POS": 3, "VTX_NORMAL": 3, "VTX_UV": 2}
@@ -34,7 +34,7 @@ def test_columns_tile_the_row(spans, width):
 def _scene():
     mt = fray.Material(color=(0.1, 0.2, 0.3), diffuse=0.4, specular=0.5, shininess=6.0,
                        reflection=0.7, metallic=True, transmission=0.8, ior=1.9,
-                       ambient=0.25, emission=(1.1, 1.2, 1.3))
+                       ambient=0.25, emission=(1.1, 1.2, 1.3), roughness=0.35)
     lights = [fray.point_light((1, 2, 3), color=(1, 0.5, 0.25), intensity=2.0),
               fray.directional_light((0, -1, 0.5), intensity=3.0),
               fray.sphere_light((4, 5, 6), 0.75, samples=9),
@@ -51,7 +51,8 @@ def test_material_row_holds_each_field():
     for col, value in ((L.MAT_DIFFUSE, mt.diffuse), (L.MAT_SPECULAR, mt.specular),
                        (L.MAT_SHININESS, mt.shininess), (L.MAT_REFLECTION, mt.reflection),
                        (L.MAT_METALLIC, 1.0), (L.MAT_TRANSMISSION, mt.transmission),
-                       (L.MAT_IOR, mt.ior), (L.MAT_AMBIENT, mt.ambient)):
+                       (L.MAT_IOR, mt.ior), (L.MAT_AMBIENT, mt.ambient),
+                       (L.MAT_ROUGHNESS, mt.roughness)):
         assert row[col] == value
 
 

@@ -9,13 +9,16 @@ import math
 
 import numpy as np
 import pytest
+from bsdf_chi2 import ALPHA, CASES, ROUGH_CASES, chi2_p
+from bsdf_chi2 import draw as _draw
+from bsdf_chi2 import evaluate as _eval
+from bsdf_chi2 import incoming as _incoming
+from bsdf_chi2 import table as _table
 
 import fray
-from fray.engine.build import _material_row, build
+from fray.engine.build import build
 from fray.engine.integrators import INTEGRATORS
-from fray.engine.integrators.bsdf_kernels import eval_batch, sample_batch
 from fray.engine.integrators.path import light_power
-from fray.engine.layout import MATERIAL_WIDTH
 from fray.geometry.primitives import plane, sphere
 
 BLACK = fray.Sky.constant((0.0, 0.0, 0.0))
@@ -134,122 +137,16 @@ def test_light_power_picks():
     np.testing.assert_allclose(light_power(built), [4 * math.pi, 4 * math.pi])
 
 
-# -- BSDFs: sampling against pdf (χ²), Lambert's pdf, energy ---------------------------
+# -- BSDFs: sampling against pdf (χ², shared with test_bsdf_rough.py), Lambert, energy ---
 
-def _table(*materials):
-    return np.array([_material_row(m) for m in materials]).reshape(-1, MATERIAL_WIDTH)
-
-
-def _incoming(theta):
-    """Unit incoming direction (travelling towards the surface, normal +z) at polar angle
-    theta from the normal, in the xz-plane."""
-    return np.array([math.sin(theta), 0.0, -math.cos(theta)])
+SMOOTH_CASES = [c for c in CASES if c not in ROUGH_CASES]
 
 
-def _draw(table, m, d, count, seed, entering=True):
-    rng = np.random.default_rng(seed)
-    u = rng.random((count, 4))
-    dirs = np.ascontiguousarray(np.broadcast_to(d, (count, 3)))
-    wi, weight, pdf = np.empty((count, 3)), np.empty((count, 3)), np.empty(count)
-    delta = np.empty(count, dtype=bool)
-    sample_batch(0, count, table, m, dirs, (0.0, 0.0, 1.0), entering, u, wi, weight, pdf,
-                 delta)
-    return wi, weight, pdf, delta
-
-
-def _eval(table, m, d, wi):
-    k, pdf = np.empty(len(wi)), np.empty(len(wi))
-    dirs = np.ascontiguousarray(np.broadcast_to(d, wi.shape))
-    eval_batch(0, len(wi), table, m, dirs, (0.0, 0.0, 1.0), np.ascontiguousarray(wi), k, pdf)
-    return k, pdf
-
-
-def _gammaincc(a, x):
-    """Regularised upper incomplete gamma Q(a, x) (Numerical Recipes' gammq): series for
-    x < a + 1, Lentz's continued fraction beyond; scipy is not a dependency."""
-    if x <= 0:
-        return 1.0
-    lg = math.lgamma(a)
-    if x < a + 1:
-        term = total = 1.0 / a
-        ap = a
-        for _ in range(10000):
-            ap += 1
-            term *= x / ap
-            total += term
-            if abs(term) < abs(total) * 1e-15:
-                break
-        return 1.0 - total * math.exp(-x + a * math.log(x) - lg)
-    b = x + 1 - a
-    c, d = 1e300, 1 / b
-    h = d
-    for i in range(1, 10000):
-        an = -i * (i - a)
-        b += 2
-        d = an * d + b
-        d = 1e-300 if abs(d) < 1e-300 else d
-        c = b + an / c
-        c = 1e-300 if abs(c) < 1e-300 else c
-        d = 1 / d
-        h *= d * c
-        if abs(d * c - 1) < 1e-15:
-            break
-    return math.exp(-x + a * math.log(x) - lg) * h
-
-
-def test_gammaincc_against_closed_forms():
-    for x in (0.1, 1.0, 3.0, 30.0):  # Q(1, x) = e^-x; Q(2, x) = (1 + x) e^-x
-        assert _gammaincc(1.0, x) == pytest.approx(math.exp(-x), rel=1e-12)
-        assert _gammaincc(2.0, x) == pytest.approx((1 + x) * math.exp(-x), rel=1e-12)
-
-
-def _chi2_p(table, m, theta, count=200_000, nz=20, nphi=40, seed=0):
-    """p-value of the χ² test of `sample`'s non-delta directions (and its share of delta
-    samples, as one more cell) against `eval_base`'s pdf integrated over each cell of a
-    (cos theta, phi) grid on the whole sphere; cells expecting < 5 are pooled."""
-    d = _incoming(theta)
-    wi, _, _, delta = _draw(table, m, d, count, seed)
-    w = wi[~delta]
-    z = np.clip(w[:, 2], -1, 1 - 1e-12)
-    phi = np.arctan2(w[:, 1], w[:, 0]) % (2 * np.pi)
-    iz = np.minimum(((z + 1) / 2 * nz).astype(int), nz - 1)
-    ip = np.minimum((phi / (2 * np.pi) * nphi).astype(int), nphi - 1)
-    observed = np.bincount(iz * nphi + ip, minlength=nz * nphi).astype(float)
-    sub = 8  # midpoint rule on a sub x sub grid per cell (dω = dz dφ)
-    zc = -1 + (np.arange(nz * sub) + 0.5) * 2 / (nz * sub)
-    pc = (np.arange(nphi * sub) + 0.5) * 2 * np.pi / (nphi * sub)
-    zz, pp = np.meshgrid(zc, pc, indexing="ij")
-    s = np.sqrt(1 - zz**2)
-    dirs = np.stack([s * np.cos(pp), s * np.sin(pp), zz], -1).reshape(-1, 3)
-    _, pdf = _eval(table, m, d, dirs)
-    cell = (2 / (nz * sub)) * (2 * np.pi / (nphi * sub))
-    expected = count * (pdf.reshape(nz, sub, nphi, sub).sum(axis=(1, 3)) * cell).ravel()
-    observed = np.append(observed, delta.sum())
-    expected = np.append(expected, max(count - expected.sum(), 0.0))
-    small = expected < 5
-    obs = np.append(observed[~small], observed[small].sum())
-    exp = np.append(expected[~small], expected[small].sum())
-    keep = exp > 0
-    assert obs[~keep].sum() == 0, "samples where the pdf is zero"
-    chi2 = float(((obs[keep] - exp[keep]) ** 2 / exp[keep]).sum())
-    return _gammaincc((keep.sum() - 1) / 2, chi2 / 2)
-
-
-CHI2_MATERIALS = {
-    "lambert": fray.Material(color=(0.8, 0.8, 0.8)),
-    "plastic": fray.plastic(),
-    "mixed": fray.Material(diffuse=0.7, reflection=0.4, transmission=0.3, specular=0.5),
-}
-
-
-@pytest.mark.parametrize("name", sorted(CHI2_MATERIALS))
-def test_bsdf_sampling_matches_pdf_chi2(name):
-    """α = 0.01 with Šidák's correction over the tests of this parametrisation."""
-    tests = len(CHI2_MATERIALS) * 2
-    alpha = 1 - (1 - 0.01) ** (1 / tests)
-    table = _table(CHI2_MATERIALS[name])
-    for theta in (0.3, 1.3):
-        assert _chi2_p(table, 0, theta) > alpha, (name, theta)
+@pytest.mark.parametrize("name, mt, theta, entering", SMOOTH_CASES,
+                         ids=[f"{c[0]}-{c[2]}" for c in SMOOTH_CASES])
+def test_bsdf_sampling_matches_pdf_chi2(name, mt, theta, entering):
+    """α = 0.01 with Šidák's correction over every χ² case (bsdf_chi2.CASES)."""
+    assert chi2_p(_table(mt), 0, theta, entering) > ALPHA, (name, theta)
 
 
 def test_lambert_pdf_is_cos_over_pi():
@@ -258,9 +155,10 @@ def test_lambert_pdf_is_cos_over_pi():
     wi, weight, pdf, delta = _draw(table, 0, d, 1000, 3)
     assert not delta.any()
     np.testing.assert_allclose(pdf, wi[:, 2] / math.pi, rtol=1e-12)
-    k, pdf_eval = _eval(table, 0, d, wi)
+    f, pdf_eval = _eval(table, 0, d, wi)
     np.testing.assert_allclose(pdf_eval, pdf, rtol=1e-12)
-    np.testing.assert_allclose(k, 1 / math.pi, rtol=1e-12)  # f = albedo / π
+    np.testing.assert_allclose(f, np.broadcast_to((0.3, 0.6, 0.9), f.shape) / math.pi,
+                               rtol=1e-12)  # f = albedo / π
     np.testing.assert_allclose(weight, np.broadcast_to((0.3, 0.6, 0.9), weight.shape))
 
 

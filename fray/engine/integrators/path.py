@@ -23,6 +23,7 @@ import numpy as np
 
 from ..kernels import add_sky
 from ..layout import LIGHT_DIRECTIONAL, LIGHT_KIND, LIGHT_RECT, LIGHT_RGB
+from ..texturing import hit_materials
 from ..tracer import closest_hit
 from .path_kernels import add_direct, add_emission, direct_light, hit_lights, scatter
 
@@ -102,18 +103,19 @@ def radiance(band, origins, dirs, first):
         m = len(idx)
         if m == 0 or depth == scene.max_depth:
             break
+        table, row, normal = hit_materials(built, h, idx)  # per-hit where textured
         if choice is not None:
             so, sd, st, srgb = np.empty((m, 3)), np.empty((m, 3)), np.empty(m), np.empty((m, 3))
-            band.each(direct_light, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs,
-                      h.offset, materials, lights, cdf, pick, sample_id, pixels, spp, seed,
+            band.each(direct_light, m, idx, row, h.position, normal, h.geo_normal, dirs,
+                      h.offset, table, lights, cdf, pick, sample_id, pixels, spp, seed,
                       depth, beta, so, sd, st, srgb)
             vis = _visible(built, so, sd, st, stats)
             band.each(add_direct, m, rad, sample_id, idx, srgb, vis)
         no, nd, nb = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         ne, npdf = np.empty(m), np.empty(m)
         ndelta, alive = np.empty(m, dtype=bool), np.empty(m, dtype=bool)
-        band.each(scatter, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs, h.offset,
-                  materials, beta, eta, sample_id, pixels, spp, seed, depth, ROULETTE_DEPTH,
+        band.each(scatter, m, idx, row, h.position, normal, h.geo_normal, dirs, h.offset,
+                  table, beta, eta, sample_id, pixels, spp, seed, depth, ROULETTE_DEPTH,
                   no, nd, nb, ne, npdf, ndelta, alive)
         origins, dirs, beta, eta = no[alive], nd[alive], nb[alive], ne[alive]
         prev_pdf, prev_delta = npdf[alive], ndelta[alive]

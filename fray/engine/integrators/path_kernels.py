@@ -38,12 +38,11 @@ from ..layout import (
     LIGHT_RECT,
     LIGHT_RGB,
     LIGHT_SPHERE,
-    MAT_COLOR,
     MAT_EMISSION,
 )
 from ..rng import uniform
 from ..vecmath import add, cross, div, dot, face_forward, length, load3, neg, scale, store3, sub
-from .bsdf_kernels import eval_base, frame, lobe_weights, sample
+from .bsdf_kernels import evaluate, frame, nondelta, sample
 
 __all__ = ["hit_lights", "add_emission", "direct_light", "add_direct", "scatter",
            "power_heuristic", "ROULETTE_CAP"]
@@ -243,11 +242,12 @@ def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, material
         store3(s_rgb, i, 0, (0.0, 0.0, 0.0))
         store3(s_orig, i, 0, load3(pos, r, 0))
         store3(s_dir, i, 0, (0.0, 0.0, 1.0))
-        if lobe_weights(materials, m)[0] <= 0.0:
+        if not nondelta(materials, m):
             continue  # only delta lobes: no light sample can be reflected
         d = load3(dirs, r, 0)
+        g = load3(geo_normal, r, 0)
         n = face_forward(load3(normal, r, 0), d)
-        ng = face_forward(load3(geo_normal, r, 0), d)
+        ng = face_forward(g, d)
         pixel = pixels[sample_id[r] // spp]
         smp = sample_id[r] % spp
         dim = bounce * DIM_STRIDE
@@ -258,16 +258,17 @@ def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, material
         wi, dist, le, pdf_l, delta = _sample_light(lights, li, p, u1, u2)
         if pdf_l <= 0.0:
             continue
-        k, pdf_b = eval_base(materials, m, n, ng, neg(d), wi)
-        if k <= 0.0:
+        f, pdf_b = evaluate(materials, m, n, ng, neg(d), wi, dot(g, d) < 0.0)
+        if pdf_b <= 0.0:
             continue
         pl = pick[li] * pdf_l
         w = 1.0 / pick[li] if delta else power_heuristic(pl, pdf_b) / pl
-        e = k * dot(n, wi) * w
+        e = abs(dot(n, wi)) * w
         for c in range(3):
-            s_rgb[i, c] = beta[r, c] * materials[m, MAT_COLOR + c] * le[c] * e
+            s_rgb[i, c] = beta[r, c] * f[c] * le[c] * e
         if s_rgb[i, 0] > 0.0 or s_rgb[i, 1] > 0.0 or s_rgb[i, 2] > 0.0:
-            store3(s_orig, i, 0, add(p, scale(ng, offset[r])))
+            side = offset[r] if dot(ng, wi) > 0.0 else -offset[r]
+            store3(s_orig, i, 0, add(p, scale(ng, side)))
             store3(s_dir, i, 0, wi)
             s_tmax[i] = max(dist - offset[r], 0.0) if dist < np.inf else dist
 
