@@ -17,7 +17,7 @@ import math
 
 import numba
 
-from ..vecmath import dot, fresnel
+from ..vecmath import add, dot, fresnel, neg, normalize, normalize_or, scale
 
 __all__ = ["SMOOTH_ALPHA", "ggx_d", "smith_lambda", "smith_g1", "smith_g2", "sample_vndf",
            "vndf_pdf", "schlick", "reflect_eval", "transmit_eval", "half_reflect",
@@ -76,17 +76,12 @@ def sample_vndf(alpha, wo, u1, u2):
     """A microfacet normal h drawn from the normals visible from wo (wo.z > 0), density
     `vndf_pdf`: the hemisphere stretched by alpha becomes a sphere, where the visible
     normals are the spherical cap z >= -wo.z around wo (Dupuy & Benyoub 2023, listing 3)."""
-    sx, sy, sz = wo[0] * alpha, wo[1] * alpha, wo[2]
-    ls = math.sqrt(sx * sx + sy * sy + sz * sz)
-    sx, sy, sz = sx / ls, sy / ls, sz / ls
+    sx, sy, sz = normalize((wo[0] * alpha, wo[1] * alpha, wo[2]))
     phi = 2.0 * math.pi * u1
     z = (1.0 - u2) * (1.0 + sz) - sz
     r = math.sqrt(max(0.0, 1.0 - z * z))
-    hx, hy, hz = (r * math.cos(phi) + sx) * alpha, (r * math.sin(phi) + sy) * alpha, z + sz
-    lh = math.sqrt(hx * hx + hy * hy + hz * hz)
-    if not lh > 0.0:
-        return 0.0, 0.0, 1.0
-    return hx / lh, hy / lh, hz / lh
+    h = (r * math.cos(phi) + sx) * alpha, (r * math.sin(phi) + sy) * alpha, z + sz
+    return normalize_or(h, (0.0, 0.0, 1.0), 0.0)
 
 
 @numba.njit(cache=True, inline="always")
@@ -109,11 +104,7 @@ def schlick(f0, c):
 @numba.njit(cache=True, inline="always")
 def half_reflect(wo, wi):
     """Half vector of a reflection (wo.z, wi.z > 0); (0, 0, 0) when wi = -wo."""
-    hx, hy, hz = wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]
-    lh = math.sqrt(hx * hx + hy * hy + hz * hz)
-    if not lh > 0.0:
-        return 0.0, 0.0, 0.0
-    return hx / lh, hy / lh, hz / lh
+    return normalize_or(add(wo, wi), (0.0, 0.0, 0.0), 0.0)
 
 
 @numba.njit(cache=True, inline="always")
@@ -136,12 +127,8 @@ def reflect_eval(alpha, wo, wi):
 def half_transmit(wo, wi, etap):
     """Generalised half vector wo + etap wi of a refraction, turned to z > 0; etap =
     n(wi's side) / n(wo's side)."""
-    hx, hy, hz = wo[0] + etap * wi[0], wo[1] + etap * wi[1], wo[2] + etap * wi[2]
-    lh = math.sqrt(hx * hx + hy * hy + hz * hz)
-    if not lh > 0.0:
-        return 0.0, 0.0, 0.0
-    s = 1.0 if hz >= 0.0 else -1.0
-    return s * hx / lh, s * hy / lh, s * hz / lh
+    h = normalize_or(add(wo, scale(wi, etap)), (0.0, 0.0, 0.0), 0.0)
+    return h if h[2] >= 0.0 else neg(h)
 
 
 @numba.njit(cache=True, inline="always")
