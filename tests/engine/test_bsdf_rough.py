@@ -109,6 +109,39 @@ def test_white_furnace_per_lobe(lobe):
                     assert mean >= 0.97, (theta, mean)
 
 
+def _ggx_albedo(alpha, theta, q=600):
+    """Directional albedo of a white GGX conductor by quadrature over wi, written here in
+    NumPy from the textbook D and height-correlated Smith G2 (not the kernels')."""
+    wo = np.array([math.sin(theta), 0.0, math.cos(theta)])
+    x, w = np.polynomial.legendre.leggauss(q)
+    t, wt = (x + 1) * math.pi / 4, w * math.pi / 4
+    p, wp = (x + 1) * math.pi, w * math.pi
+    tt, pp = np.meshgrid(t, p, indexing="ij")
+    wi = np.stack([np.sin(tt) * np.cos(pp), np.sin(tt) * np.sin(pp), np.cos(tt)], -1)
+    h = wi + wo
+    h /= np.linalg.norm(h, axis=-1, keepdims=True)
+    a2 = alpha * alpha
+    d = a2 / (np.pi * ((a2 - 1) * h[..., 2] ** 2 + 1) ** 2)
+
+    def lam(z):
+        return 0.5 * (np.sqrt(1 + a2 * (1 - z * z) / (z * z)) - 1)
+
+    g2 = 1 / (1 + lam(wo[2]) + lam(wi[..., 2]))
+    f_cos = d * g2 / (4 * wo[2])
+    return float(np.sum(f_cos * np.sin(tt) * wt[:, None] * wp[None, :]))
+
+
+@pytest.mark.parametrize("r, theta", [(0.5, 0.0), (0.5, 1.3), (0.9, 0.0), (0.9, 0.7)])
+def test_conductor_mean_weight_is_its_albedo(r, theta):
+    """The sampled estimator of a white conductor's directional albedo (weights F G2 /
+    G1) matches the albedo by quadrature within 4 standard errors (0.916, 0.839, 0.420,
+    0.461: single-scattering GGX loses energy with roughness)."""
+    wi, weight, _, _ = draw(table(LOBES["conductor"](r)), 0, incoming(theta), 200_000, 9)
+    got = weight[:, 0]
+    assert got.mean() == pytest.approx(_ggx_albedo(r * r, theta),
+                                       abs=4 * got.std() / math.sqrt(len(got)) + 1e-4)
+
+
 def _random_pairs(rng, k, lower=False):
     """k pairs of unit directions above the surface (wi below it when lower)."""
     def hemi():
