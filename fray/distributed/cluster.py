@@ -19,7 +19,11 @@ __all__ = ["CONNECT_TIMEOUT", "add_cluster_arguments", "security", "open_client"
 
 CONNECT_TIMEOUT = 30.0  # seconds to reach a scheduler or to see a first worker
 
-# Thread caps for worker processes; set before numba is first imported there.
+# Thread caps for worker processes, given as the workers' own environment. Not as Dask's
+# pre-spawn environment: the nanny writes that into os.environ of the process that starts
+# the cluster (here the client), and numba there then refuses its next compile
+# ("Cannot set NUMBA_NUM_THREADS to a different value once the threads have been
+# launched"). Tasks also render with threads=1, so the cap holds either way.
 _ONE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
                "OPENBLAS_NUM_THREADS": "1"}
 
@@ -72,10 +76,7 @@ def _local_cluster(n):
     from distributed import LocalCluster
     from distributed.security import Security
 
-    before_spawn = {**dask.config.get("distributed.nanny.pre-spawn-environ", {}),
-                    **_ONE_THREAD}  # numba reads its thread count when first imported
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": before_spawn,
-                          "distributed.scheduler.http.routes": [],
+    with dask.config.set({"distributed.scheduler.http.routes": [],
                           "distributed.worker.http.routes": []}):
         return LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                             security=Security.temporary(), dashboard_address=None,
