@@ -156,6 +156,18 @@ class Image:
     def __repr__(self) -> str:
         return f"Image({self.width}x{self.height}, aovs={list(self.aovs)})"
 
+    def _repr_png_(self) -> bytes:
+        """The beauty as sRGB PNG bytes, so that Jupyter shows a rendered image itself."""
+        import io
+
+        from PIL import Image as PILImage
+
+        from ..io.png import to_srgb8
+
+        buf = io.BytesIO()
+        PILImage.fromarray(to_srgb8(self.beauty)).save(buf, format="PNG")
+        return buf.getvalue()
+
     def exr_channels(self) -> dict[str, np.ndarray]:
         """The (H, W) channels :meth:`save` writes, keyed by EXR channel name."""
         channels = {
