@@ -73,6 +73,10 @@ def __getattr__(name):
         import importlib
 
         return importlib.import_module(f".{name}", __name__)
+    if name == "show":  # the notebook's progressive render; see fray.notebook
+        from .notebook import show
+
+        return show
     raise AttributeError(f"module 'fray' has no attribute {name!r}")
 
 __all__ = [
