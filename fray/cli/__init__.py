@@ -13,7 +13,7 @@ import sys
 import traceback
 import warnings
 
-from . import image, imageproc, mesh, render, swatches, warmup
+from . import image, imageproc, mesh, preview, render, swatches, warmup
 from .common import EXIT_BAD_INPUT, CliError, Parser, one_line
 from .imageproc import _FILTER_OPS  # noqa: F401  (its test keeps the help text in step)
 
@@ -36,6 +36,7 @@ def _parser():
     imageproc._filter_parser(sub, debug)
     imageproc._synth_parser(sub, debug)
     imageproc._snake_parser(sub, debug)
+    preview._preview_parser(sub, debug)
     return p
 
 
@@ -44,6 +45,7 @@ COMMANDS = {
     "image": image._image, "swatches": swatches._swatches, "mesh": mesh._mesh,
     "particles": mesh._particles, "filter": imageproc._filter, "synth": imageproc._synth,
     "snake": imageproc._snake, "warmup": warmup._warmup,
+    "preview": preview._preview,
 }
 
 
