@@ -49,6 +49,7 @@ class Job:
     changed: tuple = ()
     asked: float = field(default_factory=time.perf_counter)
     cancel: threading.Event = field(default_factory=threading.Event)
+    started: bool = False
 
 
 class Preview:
@@ -75,8 +76,11 @@ class Preview:
     # -- in the event loop -------------------------------------------------------------
     def restart(self, changed=()):
         """Cancel the running render (at its next band) and queue a new one."""
+        changed = set(changed)
         if self.job is not None:
             self.job.cancel.set()
+            if not self.job.started:  # its changed files still need their .pyc dropped
+                changed |= set(self.job.changed)
         self.generation += 1
         self.job = Job(self.generation, dict(self.overrides), tuple(changed))
         self.loop.run_in_executor(self._worker, self._run, self.job)
@@ -88,8 +92,14 @@ class Preview:
                                       for p in self.source.parameters()]})
 
     def set_param(self, name: str, text: str):
-        """A control changed: `name` = `text` (a Python literal, as in --set); re-render."""
+        """A control changed: `name` = `text` (a Python literal, as in --set); re-render.
+        A name scene() does not have is refused here, so it cannot stay in the overrides
+        and fail every later render."""
+        known = [p.name for p in self.source.parameters()]
         try:
+            if name not in known:
+                raise SceneError(f"{self.source.path}: scene() has no parameter {name!r} "
+                                 f"(its parameters: {', '.join(known) or 'none'})")
             self.overrides.update(parse_sets([f"{name}={text}"]))
         except SceneError as e:
             self._post(json.dumps({"type": "error", "message": _one_line(e)}))
@@ -125,6 +135,7 @@ class Preview:
 
     # -- on the worker thread ----------------------------------------------------------
     def _run(self, job: Job):
+        job.started = True
         if job.cancel.is_set():
             return
         t0 = time.perf_counter()

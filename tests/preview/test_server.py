@@ -90,11 +90,16 @@ def test_a_bad_parameter_is_an_error_not_a_crash(scene_file):
     async def bad(ws):
         await ws.send_json({"type": "set", "name": "nope", "value": "1"})
 
+    async def good(ws):
+        await ws.send_json({"type": "set", "name": "size", "value": "0.5"})
+
     with Background(_preview(scene_file)) as url:
         got = asyncio.run(messages(url + "ws", lambda g: any(
             isinstance(m, dict) and m["type"] == "error" for m in g), send=bad))
-    error = next(m for m in got if isinstance(m, dict) and m["type"] == "error")["message"]
-    assert "no parameter 'nope'" in error
+        error = next(m for m in got if isinstance(m, dict) and m["type"] == "error")
+        assert "no parameter 'nope'" in error["message"]
+        got = asyncio.run(messages(url + "ws", lambda g: any(  # the next one still renders
+            m[0]["generation"] >= 2 for m in finals(g)), send=good))
 
 
 def test_nothing_final_before_a_render(scene_file):
