@@ -13,22 +13,24 @@ def _mesh_output(args, path, default_ext):
     from ..io.meshfiles import FORMATS
 
     return output_path(args.output, f"{path.stem}{default_ext}", FORMATS,
-                       "an .obj or .ply file")
+                       "an .obj, .ply or .glb file")
 
 
 def _mesh_parser(sub, debug):
     m = sub.add_parser("mesh", help="polygonize a scene's implicit objects (or a module's "
-                       "field()) to an OBJ or binary PLY mesh", parents=[debug])
+                       "field()) to an OBJ, binary PLY or glTF (.glb) mesh", parents=[debug])
     m.add_argument("scene", help="a scene module (its implicit objects) or a module defining "
                    "field(**params) -> a function of (x, y, z)")
     m.add_argument("-o", "--output", type=output,
-                   help="output .ply or .obj (default: renders/<scene>.ply)")
+                   help="output .ply, .obj or .glb (default: renders/<scene>.ply)")
     size = m.add_mutually_exclusive_group()
     size.add_argument("--depth", type=positive(int), help="octree depth (default 7)")
     size.add_argument("--resolution", type=positive(int),
                       help="leaf cells along the box's longest side (rounded up to 2^depth)")
-    m.add_argument("--method", choices=("tetra",), default="tetra",
-                   help="polygonizer: marching tetrahedra (the only one so far)")
+    m.add_argument("--method", choices=("tetra", "cubes", "dual"), default="tetra",
+                   help="polygonizer: the paper's marching tetrahedra (default), marching "
+                   "cubes (fastest, a third of the triangles) or dual contouring (keeps sharp "
+                   "CSG edges; may be non-manifold where two sheets share a cell)")
     m.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="pass a parameter to the module's scene() or field() (repeatable)")
     m.add_argument("--quiet", action="store_true", help="no progress bar")

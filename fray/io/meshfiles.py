@@ -1,26 +1,32 @@
-"""Triangle meshes to and from OBJ and binary PLY, with per-vertex normals (and points as PLY).
+"""Triangle meshes to and from OBJ, binary PLY and binary glTF (.glb), with per-vertex normals
+(and points as PLY).
 
-Small writers and readers of our own rather than trimesh or meshio: the two
-formats need ~150 lines, trimesh would re-process the arrays on load (merging
-vertices, fixing normals) and meshio pulls in more than fray needs.  Files
-are written through `atomic_write`, so a failed export leaves no half file.
-Readers take what Blender, MeshLab and fray write: OBJ v/vn/f (any of the
-v, v/t, v//n, v/t/n forms, negative indices, polygons fanned into triangles);
-PLY ascii or binary, any numeric vertex properties, a face list.
+Small writers and readers of our own rather than trimesh, meshio or pygltflib:
+the three formats need ~250 lines, trimesh would re-process the arrays on
+load (merging vertices, fixing normals), meshio pulls in more than fray
+needs, and a .glb is one JSON header and one binary buffer (pygltflib would
+only build that JSON for us).  Files are written through `atomic_write`, so a
+failed export leaves no half file.  Readers take what Blender, MeshLab and
+fray write: OBJ v/vn/f (any of the v, v/t, v//n, v/t/n forms, negative
+indices, polygons fanned into triangles); PLY ascii or binary, any numeric
+vertex properties, a face list; glb triangle primitives (every primitive of
+every mesh, node transforms ignored).
 """
 
 from __future__ import annotations
 
+import json
+import struct
 from pathlib import Path
 
 import numpy as np
 
 from .atomic import atomic_write
 
-__all__ = ["write_mesh", "read_mesh", "write_obj", "write_ply", "read_obj", "read_ply",
-           "MeshFileError", "FORMATS"]
+__all__ = ["write_mesh", "read_mesh", "write_obj", "write_ply", "write_glb", "read_obj",
+           "read_ply", "read_glb", "MeshFileError", "FORMATS"]
 
-FORMATS = (".obj", ".ply")
+FORMATS = (".obj", ".ply", ".glb")
 _PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2",
               "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
               "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4", "double": "f8",
@@ -34,7 +40,8 @@ class MeshFileError(ValueError):
 def _format(path) -> str:
     ext = Path(path).suffix.lower()
     if ext not in FORMATS:
-        raise MeshFileError(f"{path}: mesh files must end in .obj or .ply, got {ext or 'none'!r}")
+        raise MeshFileError(f"{path}: mesh files must end in .obj, .ply or .glb, "
+                            f"got {ext or 'none'!r}")
     return ext
 
 
@@ -82,10 +89,113 @@ def write_ply(path, vertices, faces=None, normals=None) -> Path:
     return Path(path)
 
 
+_GLB_MAGIC, _GLB_JSON, _GLB_BIN = 0x46546C67, 0x4E4F534A, 0x004E4942
+_GL_FLOAT, _GL_UINT = 5126, 5125
+_GL_INDEX_TYPES = {5121: "<u1", 5123: "<u2", 5125: "<u4"}
+_GL_TYPES = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
+_GL_WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+
+
+def _pad4(b: bytes, fill: bytes) -> bytes:
+    return b + fill * (-len(b) % 4)
+
+
+def write_glb(path, vertices, faces, normals=None, name="fray mesh") -> Path:
+    """Binary glTF 2.0: one mesh, float32 POSITION (with its min/max) and NORMAL, uint32
+    indices, in one buffer; an empty mesh gives a scene with no nodes."""
+    v = np.asarray(vertices, dtype="<f4").reshape(-1, 3)
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    doc = {"asset": {"version": "2.0", "generator": "fray"}, "scene": 0, "scenes": [{}]}
+    blobs = []
+    if len(f):
+        arrays = [("POSITION", v), ("NORMAL", None if normals is None else
+                                     np.asarray(normals, dtype="<f4").reshape(-1, 3)),
+                  ("indices", f.astype("<u4").ravel())]
+        views, accessors, attributes, offset = [], [], {}, 0
+        for key, arr in arrays:
+            if arr is None:
+                continue
+            data = arr.tobytes()
+            views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(data),
+                          "target": 34963 if key == "indices" else 34962})
+            acc = {"bufferView": len(views) - 1, "count": len(arr),
+                   "componentType": _GL_UINT if key == "indices" else _GL_FLOAT,
+                   "type": "SCALAR" if key == "indices" else "VEC3"}
+            if key == "POSITION":
+                acc["min"], acc["max"] = v.min(axis=0).tolist(), v.max(axis=0).tolist()
+            accessors.append(acc)
+            if key != "indices":
+                attributes[key] = len(accessors) - 1
+            blobs.append(_pad4(data, b"\0"))
+            offset += len(blobs[-1])
+        doc.update(scenes=[{"nodes": [0]}], nodes=[{"mesh": 0, "name": name}],
+                   meshes=[{"name": name, "primitives": [{
+                       "attributes": attributes, "indices": len(accessors) - 1, "mode": 4}]}],
+                   accessors=accessors, bufferViews=views, buffers=[{"byteLength": offset}])
+    head = _pad4(json.dumps(doc, separators=(",", ":")).encode(), b" ")
+    body = b"".join(blobs)
+    chunks = struct.pack("<II", len(head), _GLB_JSON) + head
+    if body:
+        chunks += struct.pack("<II", len(body), _GLB_BIN) + body
+    with atomic_write(path) as tmp, open(tmp, "wb") as out:
+        out.write(struct.pack("<III", _GLB_MAGIC, 2, 12 + len(chunks)) + chunks)
+    return Path(path)
+
+
+def _glb_accessor(doc, body, i):
+    acc = doc["accessors"][i]
+    view = doc["bufferViews"][acc["bufferView"]]
+    dt = np.dtype(_GL_TYPES[acc["componentType"]])
+    width = _GL_WIDTH[acc["type"]]
+    stride = view.get("byteStride", dt.itemsize * width)
+    start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
+    count, size = acc["count"], width * dt.itemsize
+    if count and (start < 0 or stride < size or start + (count - 1) * stride + size > len(body)):
+        raise ValueError(f"accessor {i} runs past the binary chunk")
+    rows = np.lib.stride_tricks.as_strided(np.frombuffer(body, np.uint8, offset=start),
+                                           shape=(count, size), strides=(stride, 1))
+    return np.ascontiguousarray(rows).view(dt).reshape(count, width)
+
+
+def read_glb(path):
+    """(vertices, faces, normals or None) of a binary glTF: its triangle primitives merged."""
+    raw = Path(path).read_bytes()
+    if len(raw) < 20 or struct.unpack_from("<I", raw)[0] != _GLB_MAGIC:
+        raise MeshFileError(f"{path}: not a binary glTF (.glb) file")
+    n, kind = struct.unpack_from("<II", raw, 12)
+    if kind != _GLB_JSON:
+        raise MeshFileError(f"{path}: glb has no JSON chunk first")
+    doc = json.loads(raw[20:20 + n])
+    body = raw[20 + n + 8:] if len(raw) > 20 + n + 8 else b""
+    verts, faces, norms = [], [], []
+    try:
+        for mesh in doc.get("meshes", []):
+            for prim in mesh["primitives"]:
+                if prim.get("mode", 4) != 4:
+                    raise MeshFileError(f"{path}: only triangle primitives are read")
+                v = _glb_accessor(doc, body, prim["attributes"]["POSITION"]).astype(np.float64)
+                if "indices" in prim:
+                    f = _glb_accessor(doc, body, prim["indices"]).astype(np.int64).reshape(-1, 3)
+                else:
+                    f = np.arange(len(v)).reshape(-1, 3)
+                nrm = prim["attributes"].get("NORMAL")
+                norms.append(None if nrm is None else _glb_accessor(doc, body, nrm))
+                faces.append(f + sum(len(x) for x in verts))
+                verts.append(v)
+    except (KeyError, IndexError, ValueError, TypeError) as e:
+        raise MeshFileError(f"{path}: cannot read the glb's mesh: {e}") from None
+    if not verts:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), None
+    normals = None if any(x is None for x in norms) else np.concatenate(norms).astype(np.float64)
+    return np.concatenate(verts), np.concatenate(faces), normals
+
+
+_WRITERS = {".obj": write_obj, ".ply": write_ply, ".glb": write_glb}
+
+
 def write_mesh(path, vertices, faces, normals=None) -> Path:
-    """OBJ or PLY by the file's extension."""
-    writer = write_obj if _format(path) == ".obj" else write_ply
-    return writer(path, vertices, faces, normals)
+    """OBJ, PLY or glb by the file's extension."""
+    return _WRITERS[_format(path)](path, vertices, faces, normals)
 
 
 def _fan(polys):
@@ -222,12 +332,14 @@ def _ply_binary_lists(fh, count, props, end):
     return polys
 
 
+_READERS = {".obj": read_obj, ".ply": read_ply, ".glb": read_glb}
+
+
 def read_mesh(path, name=None):
-    """A fray.Mesh from an OBJ or PLY file (its normals kept when the file has them)."""
+    """A fray.Mesh from an OBJ, PLY or glb file (its normals kept when the file has them)."""
     from fray.geometry.mesh import Mesh
 
-    reader = read_obj if _format(path) == ".obj" else read_ply
-    v, f, n = reader(path)
+    v, f, n = _READERS[_format(path)](path)
     if n is not None and not (np.linalg.norm(n, axis=1) > 0).all():
         n = None
     if f.size and (f.max() >= len(v) or f.min() < 0):

@@ -1,9 +1,12 @@
 """Polygons and particles from implicit fields: the paper's lazy octree and its plans (3.5).
 
 `polygonize(field, depth)` develops the lazy octree (`octree`), pruned by
-interval arithmetic, to the depth limit and splits the leaf cubes into six
-tetrahedra (`tetra`); vertex normals are the field's exact gradient.
-`particles` spreads points evenly over F = 0 (Witkin and Heckbert).
+interval arithmetic, to the depth limit and polygonizes the leaf cubes: the
+paper's six tetrahedra each (`tetra`, the default), marching cubes with a
+derived, face-consistent case table (`cubes`: a third of the triangles, the
+fastest), or dual contouring (`dual`: one QEF vertex per cell, sharp CSG
+edges kept).  Vertex normals are the field's exact gradient.  `particles`
+spreads points evenly over F = 0 (Witkin and Heckbert).
 """
 
 from __future__ import annotations
@@ -16,6 +19,8 @@ import numpy as np
 from fray.expr import Expr, compile_tape, gradient
 from fray.expr.kernels import eval_points
 
+from .cubes import march_cubes
+from .dual import dual_contour
 from .octree import MAX_DEPTH, Level, Octree, PolygonizeError, branch, consume, mkocct
 from .tetra import march
 
@@ -24,6 +29,7 @@ __all__ = ["Polygons", "polygonize", "polygonize_tapes", "field_expr", "root_cub
            "DEFAULT_MAX_BYTES"]
 
 DEFAULT_MAX_BYTES = 8 * 2**30
+METHODS = ("tetra", "cubes", "dual")
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,10 +103,12 @@ def polygonize(field, depth=None, resolution=None, bounds=None, method="tetra",
                progress=None) -> Polygons:
     """Triangles of F = 0 from the lazy octree at `depth` (or the depth giving `resolution`).
 
-    `bounds` defaults to the field's own, else one derived by interval
-    arithmetic.  `prune="corners"` prunes by corner signs instead of intervals
-    (loses features between corners; for comparison).  `progress(level)` is
-    called per developed level.
+    `method` is "tetra", "cubes" or "dual" (see the module).  `bounds`
+    defaults to the field's own, else one derived by interval arithmetic.
+    `prune="corners"` prunes by corner signs instead of intervals (loses
+    features between corners; for comparison).  `iters` root-finding steps
+    per edge (cubes and dual stop a batch early once it has converged).
+    `progress(level)` is called per developed level.
     """
     if (depth is None) == (resolution is None):
         raise PolygonizeError("give exactly one of depth and resolution")
@@ -122,13 +130,26 @@ def polygonize(field, depth=None, resolution=None, bounds=None, method="tetra",
 def polygonize_tapes(tape, gtape, bounds, depth, method="tetra", prune="intervals", start=2,
                      max_bytes=DEFAULT_MAX_BYTES, iters=8, progress=None, name="F") -> Polygons:
     """`polygonize` of compiled value and gradient tapes (what a built scene holds)."""
-    if method != "tetra":
-        raise PolygonizeError(f"method must be 'tetra' (the only one so far), got {method!r}")
+    if method not in METHODS:
+        raise PolygonizeError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     origin, side = root_cube(bounds, depth)
-    oc = Octree(tape, origin, side, prune, min(start, depth))
-    leaves = consume(oc, depth, max_bytes, progress)
-    cells = 8 ** oc.start + 8 * sum(lv.count for lv in oc.levels[:-1])
-    verts, faces = march(tape, leaves, iters)
+    if method == "tetra":
+        oc = Octree(tape, origin, side, prune, min(start, depth))
+        leaves = consume(oc, depth, max_bytes, progress)
+        cells = 8 ** oc.start + 8 * sum(lv.count for lv in oc.levels[:-1])
+        verts, faces = march(tape, leaves, iters)
+    else:  # the last level is split by corner signs, in the leaf stage
+        if depth < 1:
+            raise PolygonizeError(f"method {method!r} needs depth >= 1, got {depth}")
+        oc = Octree(tape, origin, side, prune, min(start, depth - 1))
+        parents = consume(oc, depth - 1, max_bytes, progress, leaf_depth=depth)
+        cells = 8 ** oc.start + 8 * sum(lv.count for lv in oc.levels)
+        if method == "cubes":
+            verts, faces = march_cubes(tape, parents, iters)
+        else:
+            verts, faces = dual_contour(tape, gtape, parents, iters)
+        if progress is not None:
+            progress(Level(depth, np.zeros((0, 3), np.int64), origin, side / 2**depth))
     if len(faces) == 0:
         lo, hi = origin, origin + side
         return Polygons(np.zeros((0, 3)), np.zeros((0, 3), np.int64), np.zeros((0, 3)),

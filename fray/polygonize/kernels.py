@@ -130,11 +130,13 @@ def dedupe(keys):
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, out):
+def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, tol, out):
     """Illinois false position on segments p0 (F < 0) -> p1, fused with the tape interpreter.
 
     A chunk of segments steps together, each step one run of the tape; a
-    non-finite guess or value falls back to bisection for that segment.
+    non-finite guess or value falls back to bisection for that segment.  With
+    tol > 0 a chunk stops early once every |F| <= tol (|f0| + |f1|) (then the
+    last guess is about tol of the segment from the root).
     """
     n = p0.shape[0]
     nchunks = (n + CHUNK - 1) // CHUNK
@@ -152,6 +154,7 @@ def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, out):
         for k in range(m):
             fa[k] = f0[s + k]
             fb[k] = f1[s + k] if math.isfinite(f1[s + k]) else np.nan
+        stop = iters
         for it in range(iters + 1):
             for k in range(m):
                 t = (ta[k] * fb[k] - tb[k] * fa[k]) / (fb[k] - fa[k])
@@ -160,11 +163,14 @@ def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, out):
                 tt[k] = t
                 for a in range(3):
                     buf[a, k] = p0[s + k, a] + t * (p1[s + k, a] - p0[s + k, a])
-            if it == iters:
+            if it == stop:
                 break
             run_points(code, consts, regs, buf, m)
+            done = tol > 0
             for k in range(m):
                 ft = regs[out_reg, k]
+                if done and not abs(ft) <= tol * (abs(f0[s + k]) + abs(f1[s + k])):
+                    done = False
                 if ft < 0:  # the new point replaces a
                     ta[k] = tt[k]
                     fa[k] = ft
@@ -177,6 +183,8 @@ def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, out):
                     if last[k] == 1:
                         fa[k] *= 0.5
                     last[k] = 1
+            if done:  # one more guess from the brackets, as after the last step
+                stop = it + 1
         for k in range(m):
             for a in range(3):
                 out[s + k, a] = buf[a, k]

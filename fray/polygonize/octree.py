@@ -18,6 +18,8 @@ import numpy as np
 
 from fray.expr.kernels import eval_intervals, eval_points
 
+from .octree_kernels import children_may_cross
+
 __all__ = ["Level", "Octree", "mkocct", "branch", "consume", "PolygonizeError",
            "MAX_DEPTH", "BYTES_PER_LEAF"]
 
@@ -76,12 +78,17 @@ def mkocct(tape, origin, side, prune="intervals", start=0):
     g = np.arange(2 ** start)
     idx = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3).astype(np.int64)
     n = start
+    h = side / 2 ** n
+    idx = idx[_may_cross(tape, origin + idx * h, h, prune)]
     while True:
-        h = side / 2 ** n
-        idx = idx[_may_cross(tape, origin + idx * h, h, prune)]
         yield Level(n, idx, origin, h)
-        idx = (2 * idx[:, None, :] + _OFFSETS[None, :, :]).reshape(-1, 3)
         n += 1
+        h = side / 2 ** n
+        if prune == "intervals":  # the same test, fused with making the children
+            idx = children_may_cross(tape, origin, h, idx)
+        else:
+            idx = (2 * idx[:, None, :] + _OFFSETS[None, :, :]).reshape(-1, 3)
+            idx = idx[_may_cross(tape, origin + idx * h, h, prune)]
 
 
 class Octree:
@@ -114,24 +121,28 @@ def estimate_bytes(level: Level, depth: int) -> int:
     return int(level.count * 4.0 ** (depth - level.n) * BYTES_PER_LEAF)
 
 
-def consume(oc: Octree, depth: int, max_bytes: float | None = None, progress=None) -> Level:
+def consume(oc: Octree, depth: int, max_bytes: float | None = None, progress=None,
+            leaf_depth: int | None = None) -> Level:
     """The cells at the depth limit, developing by need; refuses a depth that would not fit.
 
-    `progress(level)` is called after each level is developed.
+    `progress(level)` is called after each level is developed.  `leaf_depth`
+    (default `depth`) is where the leaf stage will work, for the estimate: the
+    cubes and dual methods consume one level less and split those cells themselves.
     """
     if not 0 <= depth <= MAX_DEPTH:
         raise PolygonizeError(f"depth must be in 0..{MAX_DEPTH}, got {depth}")
     depth = max(depth, oc.start)
+    leaf_depth = depth if leaf_depth is None else leaf_depth
     for n in range(oc.start, depth + 1):
         level = branch(oc, n)
         if progress is not None:
             progress(level)
-        if max_bytes is not None and n < depth:
+        if max_bytes is not None and n < leaf_depth:
             # the next level's interval pass holds 8 children per cell; the leaves much more
-            need = max(estimate_bytes(level, depth), level.count * 8 * 200)
+            need = max(estimate_bytes(level, leaf_depth), level.count * 8 * 200)
             if need > max_bytes:
                 raise PolygonizeError(
-                    f"depth {depth} would need about {need / 2**30:.1f} GiB (level {n} has "
+                    f"depth {leaf_depth} would need about {need / 2**30:.1f} GiB (level {n} has "
                     f"{level.count} cells near the surface, ~4x more per level, "
                     f"~{BYTES_PER_LEAF} bytes per leaf) and the limit is "
                     f"{max_bytes / 2**30:.1f} GiB; use a smaller depth")

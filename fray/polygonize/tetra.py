@@ -54,11 +54,12 @@ def _case_table():
 _CASES = _case_table()
 
 
-def refine_roots(tape, p0, p1, f0, f1, iters=8):
-    """Points on segments p0 (F < 0) -> p1 (F >= 0) where F = 0 (Illinois false position)."""
+def refine_roots(tape, p0, p1, f0, f1, iters=8, tol=0.0):
+    """Points on segments p0 (F < 0) -> p1 (F >= 0) where F = 0 (Illinois false position);
+    `tol` > 0 lets a batch stop before `iters` steps (see kernels.refine_roots)."""
     out = np.empty_like(p0)
     _refine(tape.code, tape.consts, tape.nregs, int(tape.outs[0]),
-            np.ascontiguousarray(p0), np.ascontiguousarray(p1), f0, f1, iters, out)
+            np.ascontiguousarray(p0), np.ascontiguousarray(p1), f0, f1, iters, float(tol), out)
     return out
 
 

@@ -1,14 +1,24 @@
-"""OBJ and binary PLY files: round trips, other writers' layouts, and Blender reading ours."""
+"""OBJ, binary PLY and glb files: round trips, other writers' layouts, and Blender reading ours."""
 
 import shutil
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fray.fields import torus
 from fray.geometry.primitives import box
-from fray.io.meshfiles import MeshFileError, read_mesh, read_obj, read_ply, write_mesh, write_ply
+from fray.io.meshfiles import (
+    MeshFileError,
+    read_glb,
+    read_mesh,
+    read_obj,
+    read_ply,
+    write_glb,
+    write_mesh,
+    write_ply,
+)
 from fray.polygonize import polygonize
 
 
@@ -17,11 +27,11 @@ def poly():
     return polygonize(torus(1.0, 0.4), depth=4)
 
 
-@pytest.mark.parametrize("ext", [".obj", ".ply"])
+@pytest.mark.parametrize("ext", [".obj", ".ply", ".glb"])
 def test_round_trip_keeps_vertices_faces_normals(tmp_path, poly, ext):
     path = write_mesh(tmp_path / f"t{ext}", poly.vertices, poly.faces, poly.normals)
     m = read_mesh(path)
-    tol = 1e-6 if ext == ".ply" else 1e-8  # float32 in PLY, 9 digits in OBJ
+    tol = 1e-8 if ext == ".obj" else 1e-6  # 9 digits in OBJ, float32 in PLY and glb
     np.testing.assert_allclose(m.vertices, poly.vertices, atol=tol)
     np.testing.assert_array_equal(m.faces, poly.faces)
     np.testing.assert_allclose(m.normals, poly.normals, atol=1e-5)
@@ -57,11 +67,37 @@ def test_points_only_ply_and_bad_files(tmp_path):
     v, f, n = read_ply(tmp_path / "p.ply")
     np.testing.assert_allclose(v, pts, atol=1e-6)
     assert f.shape == (0, 3) and n.shape == (10, 3)
-    with pytest.raises(MeshFileError, match="must end in .obj or .ply"):
+    with pytest.raises(MeshFileError, match="must end in .obj, .ply or .glb"):
         write_mesh(tmp_path / "x.stl", pts, [[0, 1, 2]])
     (tmp_path / "n.ply").write_bytes(b"not a ply")
     with pytest.raises(MeshFileError, match="not a PLY"):
         read_ply(tmp_path / "n.ply")
+
+
+def test_glb_layout_empty_mesh_and_bad_files(tmp_path, poly):
+    import json
+    import struct
+
+    raw = write_glb(tmp_path / "t.glb", poly.vertices, poly.faces, poly.normals).read_bytes()
+    magic, version, length = struct.unpack_from("<III", raw)
+    assert (magic, version, length) == (0x46546C67, 2, len(raw)) and length % 4 == 0
+    n, kind = struct.unpack_from("<II", raw, 12)
+    doc = json.loads(raw[20:20 + n])
+    assert kind == 0x4E4F534A and doc["asset"]["version"] == "2.0"
+    prim = doc["meshes"][0]["primitives"][0]
+    pos = doc["accessors"][prim["attributes"]["POSITION"]]
+    np.testing.assert_allclose(pos["min"], poly.vertices.min(axis=0), atol=1e-6)  # required
+    assert doc["accessors"][prim["indices"]]["count"] == 3 * len(poly.faces)
+    write_glb(tmp_path / "e.glb", np.zeros((0, 3)), np.zeros((0, 3), int))
+    v, f, nrm = read_glb(tmp_path / "e.glb")
+    assert len(v) == len(f) == 0
+    (tmp_path / "n.glb").write_bytes(b"glTF but not really")
+    with pytest.raises(MeshFileError, match="not a binary glTF"):
+        read_glb(tmp_path / "n.glb")
+    cut = tmp_path / "cut.glb"
+    cut.write_bytes(raw[:len(raw) // 2])
+    with pytest.raises(MeshFileError, match="runs past"):
+        read_glb(cut)
 
 
 def test_imported_mesh_goes_into_a_scene(tmp_path):
@@ -74,20 +110,28 @@ def test_imported_mesh_goes_into_a_scene(tmp_path):
     fray.Scene(camera=fray.look_at((5, 5, 5), (0, 0, 0)), objects=[fray.obj(m)])
 
 
+# glTF's importer needs numpy, which Debian's Blender (system Python 3.11, no python3-numpy
+# here) lacks: it gets the venv's, appended to its path (same CPython minor version).
 _BLENDER_COUNT = (
-    "import bpy, sys; bpy.ops.wm.read_factory_settings(use_empty=True); p = sys.argv[-1]; "
-    "(bpy.ops.wm.obj_import if p.endswith('.obj') else bpy.ops.import_mesh.ply)(filepath=p); "
+    "import bpy, sys; sys.path.append(sys.argv[-2]); "
+    "bpy.ops.wm.read_factory_settings(use_empty=True); p = sys.argv[-1]; "
+    "imp = {'.obj': bpy.ops.wm.obj_import, '.ply': bpy.ops.import_mesh.ply, "
+    "'.glb': bpy.ops.import_scene.gltf}[p[-4:]]; imp(filepath=p); "
     "o = bpy.context.selected_objects[0]; "
     "print('COUNTS', len(o.data.vertices), len(o.data.polygons))")
 
 
 @pytest.mark.skipif(shutil.which("blender") is None,
                     reason="Blender is not installed (apt-get install blender to run this)")
-@pytest.mark.parametrize("ext", [".obj", ".ply"])
+@pytest.mark.parametrize("ext", [".obj", ".ply", ".glb"])
 def test_blender_opens_our_mesh_with_the_same_counts(tmp_path, poly, ext):
     path = write_mesh(tmp_path / f"m{ext}", poly.vertices, poly.faces, poly.normals)
+    site = str(Path(np.__file__).parents[1])
     run = subprocess.run(["blender", "-b", "--factory-startup", "--python-expr", _BLENDER_COUNT,
-                          "--", str(path)], capture_output=True, text=True, timeout=120)
+                          "--", site, str(path)], capture_output=True, text=True, timeout=120)
+    if ext == ".glb" and "No module named 'numpy'" in run.stdout + run.stderr:
+        pytest.skip("Blender's glTF importer needs numpy, and Blender's Python cannot import "
+                    "this venv's (apt-get install python3-numpy)")
     line = [ln for ln in run.stdout.splitlines() if ln.startswith("COUNTS")]
     assert line, run.stdout[-2000:] + run.stderr[-2000:]
     assert line[0].split()[1:] == [str(len(poly.vertices)), str(len(poly.faces))]

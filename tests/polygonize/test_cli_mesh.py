@@ -29,6 +29,12 @@ def test_mesh_and_particles_commands(tmp_path, capsys):
     m = read_mesh(out)
     assert abs(m.volume() / (4 / 3 * np.pi * 0.125) - 1) < 0.05
     assert "vertices" in capsys.readouterr().err
+    glb = tmp_path / "ball.glb"
+    assert main(["mesh", str(mod), "-o", str(glb), "--depth", "4", "--method", "dual",
+                 "--quiet", "--set", "r=0.5"]) == 0
+    g = read_mesh(glb)
+    assert abs(g.volume() / (4 / 3 * np.pi * 0.125) - 1) < 0.05
+    assert np.abs(np.linalg.norm(g.vertices, axis=1) - 0.5).max() < 1e-6  # float32
     pts = tmp_path / "p.ply"
     assert main(["particles", str(mod), "-o", str(pts), "-n", "50", "--iterations", "20",
                  "--quiet"]) == 0
@@ -43,7 +49,7 @@ def test_bad_input_fails_on_one_line(tmp_path, capsys):
     assert main(["mesh", str(mod), "-o", str(tmp_path / "none" / "x.ply")]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert main(["mesh", str(mod), "-o", str(tmp_path / "x.stl")]) == 2
-    assert ".obj or .ply" in capsys.readouterr().err
+    assert ".obj, .ply or .glb" in capsys.readouterr().err
     assert main(["mesh", str(mod), "-o", str(tmp_path / "x.ply"), "--depth", "30"]) == 2
     assert "depth must be in 0..19" in capsys.readouterr().err
 

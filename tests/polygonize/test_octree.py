@@ -1,5 +1,6 @@
 """The lazy octree: development by need, memoisation, interval pruning, bad input."""
 
+import numpy as np
 import pytest
 
 from fray import max as fmax
@@ -27,7 +28,8 @@ def test_levels_are_developed_by_need_and_memoised():
     assert 3 < l4.count / l3.count < 5
 
 
-def test_thin_plate_survives_interval_pruning_where_corner_signs_lose_it():
+@pytest.mark.parametrize("method", ["tetra", "cubes"])
+def test_thin_plate_survives_interval_pruning_where_corner_signs_lose_it(method):
     box = ((-1.0, -1.0, -1.0), (1.0, 1.0, 1.0))
     depth = 6
     origin, side = root_cube(box, depth)
@@ -38,8 +40,8 @@ def test_thin_plate_survives_interval_pruning_where_corner_signs_lose_it():
     def plate(x, y, z):
         return fmax(abs(y - y0) - t, abs(x) - 0.6, abs(z) - 0.6)
 
-    kept = polygonize(plate, depth=depth, bounds=box)
-    lost = polygonize(plate, depth=depth, bounds=box, prune="corners")
+    kept = polygonize(plate, depth=depth, bounds=box, method=method)
+    lost = polygonize(plate, depth=depth, bounds=box, prune="corners", method=method)
     assert lost.is_empty
     assert not kept.is_empty
     # the two faces of the plate, 1.2 x 1.2 each, up to the leaf cells at its rim
@@ -60,3 +62,18 @@ def test_a_depth_that_would_not_fit_is_refused_with_the_estimate():
         polygonize(sphere((0, 0, 0), 1.0), depth=12, max_bytes=2**30)
     with pytest.raises(PolygonizeError, match="depth must be"):
         polygonize(sphere((0, 0, 0), 1.0), depth=40)
+
+
+def test_fused_development_keeps_the_same_children_in_the_same_order():
+    from fray.polygonize.octree import _OFFSETS, _may_cross
+    from fray.polygonize.octree_kernels import children_may_cross
+
+    tape = compile_tape([trace_scalar(lambda x, y, z: fmax(x * x + y * y - 0.5, abs(z) - 0.7))])
+    oc = Octree(tape, (-1.0, -1.0, -1.0), 2.0, start=2)
+    parent = branch(oc, 4)
+    h = oc.side / 2**5
+    cand = (2 * parent.idx[:, None, :] + _OFFSETS[None]).reshape(-1, 3)
+    want = cand[_may_cross(tape, oc.origin + cand * h, h, "intervals")]
+    got = children_may_cross(tape, oc.origin, h, parent.idx)
+    assert len(got) > 0
+    np.testing.assert_array_equal(got, want)
