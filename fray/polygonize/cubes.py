@@ -176,7 +176,7 @@ def crossings(tape, parents: Level, iters=8) -> Crossings:
     cell, local, key = (np.empty(n, dtype=np.int64) for _ in range(3))
     fill_crossings(leaves.idx, mask, offsets, _USED, CUBE_EDGES, 2 ** leaves.n + 1, cell, local,
                    key)
-    _, edge, first = dedupe(key)
+    _, edge, first = dedupe(key, n // 3)  # ~4 cells share a crossing edge
     u = len(first)
     p0, p1 = np.empty((u, 3)), np.empty((u, 3))
     f0, f1 = np.empty(u), np.empty(u)

@@ -96,35 +96,47 @@ def fill_triangles(inv, uin, ukeys, upos, tets, edges, cases, offsets, ekey, end
                 k += 1
 
 
+@numba.njit(cache=True, inline="always")
+def _slot_of(slot, k):
+    """The slot holding key k, or the empty one where it goes (linear probing)."""
+    mask = slot.shape[0] - 1
+    h = k * _GOLDEN  # wraps: a multiplicative hash
+    h = (h ^ (h >> 29)) & mask
+    while slot[h, 1] >= 0 and slot[h, 0] != k:
+        h = (h + 1) & mask
+    return h
+
+
 @numba.njit(cache=True)
-def dedupe(keys):
+def dedupe(keys, expect=0):
     """(unique keys in first-seen order, index of each key among them, first position of each):
-    an open-addressing hash, O(n), where np.unique sorts."""
+    an open-addressing hash, O(n), where np.unique sorts.  `expect` (if > 0) guesses the
+    number of unique keys: a table sized for it (grown by need) touches less memory."""
     n = keys.shape[0]
-    size = 1
-    while size < 2 * n:
+    size = 16
+    while size < 2 * (expect if expect > 0 else n):
         size *= 2
-    slot_key = np.empty(size, dtype=np.int64)
-    slot_id = np.full(size, -1, dtype=np.int64)
+    slot = np.full((size, 2), -1, dtype=np.int64)  # (key, id): one cache line per probe
     inv = np.empty(n, dtype=np.int64)
     first = np.empty(n, dtype=np.int64)
     m = 0
     for i in range(n):
         k = keys[i]
-        h = k * _GOLDEN  # wraps: a multiplicative hash
-        h = (h ^ (h >> 29)) & (size - 1)
-        while True:
-            if slot_id[h] < 0:
-                slot_id[h] = m
-                slot_key[h] = k
-                first[m] = i
-                inv[i] = m
-                m += 1
-                break
-            if slot_key[h] == k:
-                inv[i] = slot_id[h]
-                break
-            h = (h + 1) & (size - 1)
+        h = _slot_of(slot, k)
+        if slot[h, 1] >= 0:
+            inv[i] = slot[h, 1]
+            continue
+        slot[h, 0] = k
+        slot[h, 1] = m
+        first[m] = i
+        inv[i] = m
+        m += 1
+        if 2 * m > slot.shape[0]:  # half full: double the table
+            slot = np.full((2 * slot.shape[0], 2), -1, dtype=np.int64)
+            for j in range(m):
+                g = _slot_of(slot, keys[first[j]])
+                slot[g, 0] = keys[first[j]]
+                slot[g, 1] = j
     first = first[:m].copy()
     return keys[first], inv, first
 
