@@ -61,8 +61,9 @@ def _mesh(args):
         fields, path = load_fields(args.scene, parse_sets(args.sets))
         out = _mesh_output(args, path, ".ply")
         verts, faces, normals, cells = [], [], [], 0
-        bar = tqdm(total=len(fields) * (depth + 1), desc="octree levels", unit="level",
-                   disable=args.quiet, file=sys.stderr)
+        # levels 2..depth (tetra), or 2..depth-1 and the leaf stage (cubes, dual)
+        bar = tqdm(total=len(fields) * (depth - min(2, depth) + 1), desc="octree levels",
+                   unit="level", disable=args.quiet, file=sys.stderr)
         with bar:
             for name, tape, gtape, bounds in fields:
                 bar.set_postfix_str(name)
