@@ -75,32 +75,14 @@ def _segments(mask, faces, mid):
 
 
 def _triangulate(loop, bad):
-    """Triangles of a loop (a polygon of edge ids) with no chord in `bad`: a fan if one will do,
-    else any triangulation found by search."""
+    """A fan over a loop (a polygon of edge ids) with no chord in `bad` (one exists for all
+    256 cases: loops have at most 7 edges)."""
     k = len(loop)
     for s in range(k):
         fan = loop[s:] + loop[:s]
         if not any(frozenset((fan[0], fan[j])) in bad for j in range(2, k - 1)):
             return [(fan[0], fan[j], fan[j + 1]) for j in range(1, k - 1)]
-
-    def search(poly):
-        if len(poly) == 3:
-            return [tuple(poly)]
-        for j in range(1, len(poly) - 1):  # the triangle on poly[0], poly[-1]... poly[j]
-            if j > 1 and frozenset((poly[0], poly[j])) in bad:
-                continue
-            if j < len(poly) - 2 and frozenset((poly[j], poly[-1])) in bad:
-                continue
-            left = search(poly[:j + 1]) if j > 1 else []
-            right = search(poly[j:] + [poly[0]]) if j < len(poly) - 2 else []
-            if left is not None and right is not None:
-                return left + right + [(poly[0], poly[j], poly[-1])]
-        return None
-
-    tris = search(list(loop))
-    if tris is None:
-        raise AssertionError(f"no triangulation of {loop} avoids {bad}")
-    return tris
+    raise AssertionError(f"no fan over {loop} avoids the chords {bad}")
 
 
 def _case_table():
