@@ -96,45 +96,59 @@ def fill_triangles(inv, uin, ukeys, upos, tets, edges, cases, offsets, ekey, end
                 k += 1
 
 
+@numba.njit(cache=True, inline="always")
+def _slot_of(slot, k):
+    """The slot holding key k, or the empty one where it goes (linear probing)."""
+    mask = slot.shape[0] - 1
+    h = k * _GOLDEN  # wraps: a multiplicative hash
+    h = (h ^ (h >> 29)) & mask
+    while slot[h, 1] >= 0 and slot[h, 0] != k:
+        h = (h + 1) & mask
+    return h
+
+
 @numba.njit(cache=True)
-def dedupe(keys):
+def dedupe(keys, expect=0):
     """(unique keys in first-seen order, index of each key among them, first position of each):
-    an open-addressing hash, O(n), where np.unique sorts."""
+    an open-addressing hash, O(n), where np.unique sorts.  `expect` (if > 0) guesses the
+    number of unique keys: a table sized for it (grown by need) touches less memory."""
     n = keys.shape[0]
-    size = 1
-    while size < 2 * n:
+    size = 16
+    while size < 2 * (expect if expect > 0 else n):
         size *= 2
-    slot_key = np.empty(size, dtype=np.int64)
-    slot_id = np.full(size, -1, dtype=np.int64)
+    slot = np.full((size, 2), -1, dtype=np.int64)  # (key, id): one cache line per probe
     inv = np.empty(n, dtype=np.int64)
     first = np.empty(n, dtype=np.int64)
     m = 0
     for i in range(n):
         k = keys[i]
-        h = k * _GOLDEN  # wraps: a multiplicative hash
-        h = (h ^ (h >> 29)) & (size - 1)
-        while True:
-            if slot_id[h] < 0:
-                slot_id[h] = m
-                slot_key[h] = k
-                first[m] = i
-                inv[i] = m
-                m += 1
-                break
-            if slot_key[h] == k:
-                inv[i] = slot_id[h]
-                break
-            h = (h + 1) & (size - 1)
+        h = _slot_of(slot, k)
+        if slot[h, 1] >= 0:
+            inv[i] = slot[h, 1]
+            continue
+        slot[h, 0] = k
+        slot[h, 1] = m
+        first[m] = i
+        inv[i] = m
+        m += 1
+        if 2 * m > slot.shape[0]:  # half full: double the table
+            slot = np.full((2 * slot.shape[0], 2), -1, dtype=np.int64)
+            for j in range(m):
+                g = _slot_of(slot, keys[first[j]])
+                slot[g, 0] = keys[first[j]]
+                slot[g, 1] = j
     first = first[:m].copy()
     return keys[first], inv, first
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, out):
+def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, tol, out):
     """Illinois false position on segments p0 (F < 0) -> p1, fused with the tape interpreter.
 
     A chunk of segments steps together, each step one run of the tape; a
-    non-finite guess or value falls back to bisection for that segment.
+    non-finite guess or value falls back to bisection for that segment.  With
+    tol > 0 a chunk stops early once every |F| <= tol (|f0| + |f1|) (then the
+    last guess is about tol of the segment from the root).
     """
     n = p0.shape[0]
     nchunks = (n + CHUNK - 1) // CHUNK
@@ -152,6 +166,7 @@ def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, out):
         for k in range(m):
             fa[k] = f0[s + k]
             fb[k] = f1[s + k] if math.isfinite(f1[s + k]) else np.nan
+        stop = iters
         for it in range(iters + 1):
             for k in range(m):
                 t = (ta[k] * fb[k] - tb[k] * fa[k]) / (fb[k] - fa[k])
@@ -160,11 +175,14 @@ def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, out):
                 tt[k] = t
                 for a in range(3):
                     buf[a, k] = p0[s + k, a] + t * (p1[s + k, a] - p0[s + k, a])
-            if it == iters:
+            if it == stop:
                 break
             run_points(code, consts, regs, buf, m)
+            done = tol > 0
             for k in range(m):
                 ft = regs[out_reg, k]
+                if done and not abs(ft) <= tol * (abs(f0[s + k]) + abs(f1[s + k])):
+                    done = False
                 if ft < 0:  # the new point replaces a
                     ta[k] = tt[k]
                     fa[k] = ft
@@ -177,6 +195,8 @@ def refine_roots(code, consts, nregs, out_reg, p0, p1, f0, f1, iters, out):
                     if last[k] == 1:
                         fa[k] *= 0.5
                     last[k] = 1
+            if done:  # one more guess from the brackets, as after the last step
+                stop = it + 1
         for k in range(m):
             for a in range(3):
                 out[s + k, a] = buf[a, k]
