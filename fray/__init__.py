@@ -1,6 +1,14 @@
 """fray: a ray tracer for scenes written as Python functions."""
 
+import gc as _gc
 import os as _os
+import sys as _sys
+
+# Importing fray (numba above all) makes some 300,000 long-lived objects; with the cyclic
+# collector on, each full collection meanwhile scans all made so far: 0.13 s of CPU per
+# process, measured. Reference counting frees everything an import discards.
+_gc_was_enabled = _gc.isenabled()
+_gc.disable()
 
 # numba caches compiled kernels under the user's cache folder, not in the source tree.
 _os.environ.setdefault(
@@ -18,6 +26,28 @@ _os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 # exit: measured 1.5 minutes after the last test on a loaded 2-core machine, and the
 # `fray` process lingers the same way. OpenMP first, then numba's own workqueue.
 _os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
+
+
+def _numba_without_scipy_blas():
+    """Install numba's array implementations without importing scipy.linalg.
+
+    numba.np.arraymath imports scipy.linalg (0.1-0.2 s of CPU here, a third of numba's
+    set-up before the first cached kernel loads) only to decide whether np.convolve and
+    np.correlate may call BLAS; fray's kernels call neither. Made unimportable just for
+    that one import, they take numba's own loop; np.dot and np.linalg check BLAS again
+    when a kernel using them compiles, and find scipy then.
+    """
+    blocked = "scipy.linalg.cython_blas" not in _sys.modules
+    if blocked:
+        _sys.modules["scipy.linalg.cython_blas"] = None  # import fails fast, like a missing one
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        if blocked and _sys.modules.get("scipy.linalg.cython_blas", 0) is None:
+            del _sys.modules["scipy.linalg.cython_blas"]
+
+
+_numba_without_scipy_blas()
 
 from ._version import __version__  # noqa: E402
 from .engine.image import Image  # noqa: E402
@@ -63,6 +93,9 @@ from .scene.lights import (  # noqa: E402
 from .scene.materials import Material, glass, matte, metal, mirror, plastic  # noqa: E402
 from .scene.objects import Group, Object, group, implicit, obj  # noqa: E402
 from .scene.scene import Scene, Sky  # noqa: E402
+
+if _gc_was_enabled:
+    _gc.enable()
 
 
 def __getattr__(name):

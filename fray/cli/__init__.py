@@ -8,6 +8,7 @@ the traceback. Everything that can be checked is checked before the first ray.
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 import traceback
@@ -55,12 +56,32 @@ def _run(argv) -> int:
     args = _parser().parse_args(argv)
     if args.command is None:
         args = _parser().parse_args(["render", *argv])
-    return COMMANDS[args.command](args)
+    # One command per process: reference counting frees what a command discards, and the
+    # cyclic collector's full passes over the scene's objects cost more than any cycles
+    # they find (fern depth 10: 0.7 of 2.5 s CPU, same peak memory; measured).
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return COMMANDS[args.command](args)
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def main(argv=None) -> int:
     """Run the command line ``argv`` (default: sys.argv[1:]); return the exit status."""
-    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    if argv is not None:
+        return _main([str(a) for a in argv])
+    try:  # the `fray` process itself: it ends when this returns
+        return _main(sys.argv[1:])
+    finally:
+        # Interpreter exit runs one full collection over every object left (numba's
+        # alone are some 300,000): 0.15 s of CPU measured, to free memory the OS takes
+        # back anyway. Frozen objects are skipped.
+        gc.freeze()
+
+
+def _main(argv) -> int:
     debug = _debugging(argv)
     for stream in (sys.stdout, sys.stderr):  # file names that are not UTF-8 print escaped
         if hasattr(stream, "reconfigure"):

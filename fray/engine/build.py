@@ -25,7 +25,6 @@ from ..shapes import ANALYTIC
 from . import layout as L
 from . import quadric_layout as ql
 from . import texturing
-from .bvh import QuadricAccelerator
 from .embree import MeshAccelerator
 from .flatten import Quadrics, leaf_path, path, walk
 from .implicit import ImplicitSurface
@@ -43,7 +42,7 @@ class BuiltScene:
     lights: np.ndarray  # (n_lights, LIGHT_WIDTH): columns in layout.LIGHT_*
     names: object  # names[object id] -> str (its name, or "object <id>")
     scale: float  # size of the scene, for epsilons
-    quadrics: QuadricAccelerator | None = None
+    quadrics: QuadricAccelerator | None = None  # noqa: F821  (bvh.py, imported on use)
     quadric_objects: np.ndarray | None = None  # quadric row -> object id
     texturing: texturing.Texturing | None = None  # None: no textured material
 
@@ -231,7 +230,11 @@ def build(scene, threads=None) -> BuiltScene:
             msg = f"{leaf_path(objects, int(head.split()[1]))}: {rest}"
         raise ValueError(msg) from None
     acc = MeshAccelerator(meshes, threads=threads)
-    qacc = QuadricAccelerator(rows, xforms, map=acc.map) if len(rows) else None
+    qacc = None
+    if len(rows):
+        from .bvh import QuadricAccelerator  # its 25 kernels load only for scenes of shapes
+
+        qacc = QuadricAccelerator(rows, xforms, map=acc.map)
     boxes = [acc.bounds] if meshes else []
     if qacc is not None and (rows[:, ql.KIND] != ql.PLANE).any():
         boxes.append(qacc.bounds)
