@@ -56,9 +56,11 @@ def _run(argv) -> int:
     args = _parser().parse_args(argv)
     if args.command is None:
         args = _parser().parse_args(["render", *argv])
-    # One command per process: reference counting frees what a command discards, and the
-    # cyclic collector's full passes over the scene's objects cost more than any cycles
-    # they find (fern depth 10: 0.7 of 2.5 s CPU, same peak memory; measured).
+    if args.command != "render":
+        return COMMANDS[args.command](args)
+    # A render's scene and build make few cycles but many objects, and the collector's
+    # full passes over them cost more than they free (fern depth 10: 0.7 of 2.5 s CPU,
+    # same peak memory; measured); reference counting frees the rest.
     enabled = gc.isenabled()
     gc.disable()
     try:
