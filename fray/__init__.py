@@ -54,6 +54,7 @@ from .expr import (  # noqa: E402  (the cache folder must be set before numba lo
 )
 from .geometry.mesh import Mesh  # noqa: E402
 from .scene.camera import Camera, look_at  # noqa: E402
+from .scene.environment import environment  # noqa: E402
 from .scene.lights import (  # noqa: E402
     directional_light,
     point_light,
@@ -78,7 +79,7 @@ def __getattr__(name):
 __all__ = [
     "__version__", "fields", "geometry", "image", "shapes", "render", "RenderInterrupted",
     "Image", "Scene",
-    "Sky", "Camera",
+    "Sky", "environment", "Camera",
     "look_at", "Mesh", "Object", "Group", "obj", "group", "implicit",
     "point_light", "directional_light", "sphere_light", "rect_light",
     "Material", "matte", "plastic", "mirror", "metal", "glass",

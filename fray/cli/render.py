@@ -40,6 +40,9 @@ def add_parsers(sub, debug):
     r.add_argument("--threads", type=positive(int), default=None)
     r.add_argument("--integrator", choices=_integrators(), default="whitted",
                    help="how radiance is computed (default: whitted)")
+    r.add_argument("--denoise", action="store_true",
+                   help="denoise the beauty with Open Image Denoise (the noisy one is kept "
+                        "as the EXR layer noisy)")
     r.add_argument("--half", action="store_true", help="write half-float colour channels")
     r.add_argument("--exposure", type=exposure, default=0.0,
                    help="PNG preview exposure (stops)")
@@ -194,7 +197,7 @@ def _render(args):
                 img = fray.render(scene, args.width, args.height, spp=args.spp,
                                   seed=args.seed, threads=args.threads, progress=progress,
                                   scene_path=str(path), integrator=args.integrator,
-                                  aa=args.aa, aa_depth=args.aa_depth)
+                                  aa=args.aa, aa_depth=args.aa_depth, denoise=args.denoise)
         except fray.RenderInterrupted as e:
             return _keep_partial(e.image, out, args, received, late)
         except KeyboardInterrupt:  # before the first band: nothing to keep

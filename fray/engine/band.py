@@ -3,7 +3,7 @@ ways of running a nogil kernel over its rays."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -25,6 +25,9 @@ class Band:
     spp: int
     seed: int
     stats: TraceStats  # counters of the implicit tracer, summed over the render
+    # per-sample AOVs (name -> (n_samples, 3)) an integrator computes itself; the driver
+    # averages them into pixels in place of its first-hit ones of that name
+    aovs: dict = field(default_factory=dict)
 
     @property
     def n_samples(self) -> int:

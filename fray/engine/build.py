@@ -16,15 +16,16 @@ from ..expr import trace_scalar
 from ..expr.node import substitute
 from ..expr.trace import X, Y, Z
 from ..geometry.mesh import Mesh
+from ..scene.environment import Environment
 from ..scene.lights import DirectionalLight, PointLight, RectLight, SphereLight
 from ..scene.materials import Material
 from ..scene.objects import Implicit, Object
 from ..scene.transform import transform_box
 from ..scene.values import MAX_COORDINATE
 from ..shapes import ANALYTIC
+from . import envmap, texturing
 from . import layout as L
 from . import quadric_layout as ql
-from . import texturing
 from .bvh import QuadricAccelerator
 from .embree import MeshAccelerator
 from .flatten import Quadrics, leaf_path, path, walk
@@ -46,6 +47,13 @@ class BuiltScene:
     quadrics: QuadricAccelerator | None = None
     quadric_objects: np.ndarray | None = None  # quadric row -> object id
     texturing: texturing.Texturing | None = None  # None: no textured material
+    # lights only the path integrator samples (emissive meshes, the environment map), in
+    # the light table's layout; emitter_of[object id] is its row there (-1: none), tris the
+    # emissive meshes' triangles (layout.TRI_*), environment the map's tables (or None)
+    emitters: np.ndarray | None = None
+    emitter_of: np.ndarray | None = None
+    emitter_tris: np.ndarray | None = None
+    environment: envmap.EnvTables | None = None
 
 
 class _Names:
@@ -160,6 +168,46 @@ def _light_row(li):
     return row
 
 
+def _emitters(meshes, mesh_ids, mats, n_obj, env):
+    """(emitters, emitter_of, triangles): a LIGHT_MESH row per mesh whose material emits
+    (constant part), sampled by area over its triangles, and a LIGHT_ENV row for the map."""
+    rows, tris, of = [], [np.zeros((0, L.TRI_WIDTH))], np.full(n_obj, -1, dtype=np.int64)
+    first = 0
+    for mesh, oid in zip(meshes, mesh_ids, strict=True):
+        le = mats[oid, L.MAT_EMISSION:L.MAT_EMISSION + 3]
+        if not le.max() > 0 or mesh.n_faces == 0:
+            continue
+        v = np.asarray(mesh.vertices, dtype=np.float64)[np.asarray(mesh.faces)]
+        t = np.empty((len(v), L.TRI_WIDTH))
+        t[:, L.TRI_V0:L.TRI_V0 + 3] = v[:, 0]
+        t[:, L.TRI_EDGE1:L.TRI_EDGE1 + 3] = v[:, 1] - v[:, 0]
+        t[:, L.TRI_EDGE2:L.TRI_EDGE2 + 3] = v[:, 2] - v[:, 0]
+        area = 0.5 * np.linalg.norm(np.cross(t[:, 3:6], t[:, 6:9]), axis=1)
+        total = area.sum()
+        if not total > 0:
+            continue
+        t[:, L.TRI_CDF] = np.cumsum(area) / total
+        t[-1, L.TRI_CDF] = 1.0
+        row = np.zeros(L.LIGHT_WIDTH)
+        row[L.LIGHT_KIND] = L.LIGHT_MESH
+        row[L.LIGHT_RGB:L.LIGHT_RGB + 3] = le
+        row[L.LIGHT_SAMPLES] = 1
+        row[L.LIGHT_AREA] = total
+        row[L.LIGHT_FIRST], row[L.LIGHT_COUNT] = first, len(t)
+        of[oid] = len(rows)
+        rows.append(row)
+        tris.append(t)
+        first += len(t)
+    if env is not None:
+        row = np.zeros(L.LIGHT_WIDTH)
+        row[L.LIGHT_KIND] = L.LIGHT_ENV
+        row[L.LIGHT_RGB:L.LIGHT_RGB + 3] = envmap.mean_radiance(env)
+        row[L.LIGHT_SAMPLES] = 1
+        rows.append(row)
+    return (np.array(rows).reshape(-1, L.LIGHT_WIDTH), of,
+            np.ascontiguousarray(np.concatenate(tris)))
+
+
 def _in_range(mesh, label):
     """The mesh, if Embree's float32 frame can hold it: beyond MAX_COORDINATE a vertex
     would shift every other object's precision (or, past float32's range, hide them)."""
@@ -247,6 +295,9 @@ def build(scene, threads=None) -> BuiltScene:
     mats = np.take(rows_of.reshape(-1, L.MATERIAL_WIDTH), np.array(mat_idx, dtype=np.int64),
                    axis=0)
     names = _Names(n_obj, named)
+    env = envmap.tables(scene.background) if isinstance(scene.background, Environment) \
+        else None
+    emitters, emitter_of, tris = _emitters(meshes, mesh_ids, mats, n_obj, env)
     textures = None
     if any(mt.textured for mt in mat_list):
         eye = np.eye(4)
@@ -255,4 +306,4 @@ def build(scene, threads=None) -> BuiltScene:
              for i, (k, w) in enumerate(zip(mat_idx, world, strict=True))])
     return BuiltScene(acc, np.array(mesh_ids, dtype=np.int32), implicits,
                       np.array(imp_ids, dtype=np.int32), mats, lights, names, scale, qacc,
-                      q_ids, textures)
+                      q_ids, textures, emitters, emitter_of, tris, env)

@@ -25,6 +25,7 @@ AOV_CHANNELS: dict[str, tuple[str, ...]] = {
     "normal": ("normal.X", "normal.Y", "normal.Z"),
     "albedo": ("albedo.R", "albedo.G", "albedo.B"),
     "object_id": ("object.id",),
+    "noisy": ("noisy.R", "noisy.G", "noisy.B"),  # the beauty before denoising
 }
 
 # Depth written to EXR where a ray hit nothing. In memory a miss is +inf; on disk it is the

@@ -11,8 +11,9 @@ __all__ = [
     "MAT_METALLIC", "MAT_TRANSMISSION", "MAT_IOR", "MAT_AMBIENT", "MAT_EMISSION",
     "MATERIAL_WIDTH",
     "LIGHT_KIND", "LIGHT_POS", "LIGHT_EDGE1", "LIGHT_EDGE2", "LIGHT_RGB", "LIGHT_RADIUS",
-    "LIGHT_SAMPLES", "LIGHT_WIDTH",
-    "LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT",
+    "LIGHT_SAMPLES", "LIGHT_AREA", "LIGHT_FIRST", "LIGHT_COUNT", "LIGHT_WIDTH",
+    "LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT", "LIGHT_MESH", "LIGHT_ENV",
+    "TRI_V0", "TRI_EDGE1", "TRI_EDGE2", "TRI_CDF", "TRI_WIDTH",
     "VTX_POS", "VTX_NORMAL", "VTX_UV", "VERTEX_WIDTH",
     "DIM_PIXEL", "DIM_INTEGRATOR", "DIM_STRIDE",
     "DIM_PATH_LIGHT", "DIM_PATH_LIGHT_POINT", "DIM_PATH_LOBE", "DIM_PATH_FRESNEL",
@@ -38,15 +39,28 @@ LIGHT_POS = 1  # point: position; directional: direction travelled; sphere: cent
 #                rect: corner (3 columns)
 LIGHT_EDGE1 = 4  # rect: the two edges from the corner (3 columns each)
 LIGHT_EDGE2 = 7
-LIGHT_RGB = 10  # colour * intensity (3 columns)
+LIGHT_RGB = 10  # colour * intensity (3 columns); mesh: emitted radiance; environment:
+#                its mean radiance (for the power by which lights are picked)
 LIGHT_RADIUS = 13  # sphere
 LIGHT_SAMPLES = 14  # shadow rays per shading point: 1 for point and directional lights
-LIGHT_WIDTH = 15
+LIGHT_AREA = 15  # mesh: total area of its triangles
+LIGHT_FIRST = 16  # mesh: its first row in the emitter triangle table
+LIGHT_COUNT = 17  # mesh: its number of triangles
+LIGHT_WIDTH = 18
 
 LIGHT_POINT = 0
 LIGHT_DIRECTIONAL = 1
 LIGHT_SPHERE = 2
 LIGHT_RECT = 3
+LIGHT_MESH = 4  # an emissive mesh (build.BuiltScene.emitters): the path integrator's
+LIGHT_ENV = 5  # the environment map (build.BuiltScene.emitters): the path integrator's
+
+# -- emitter triangle table: one row per triangle of an emissive mesh ---------------------
+TRI_V0 = 0  # world-space corner (3 columns)
+TRI_EDGE1 = 3  # the edges from it (3 columns each)
+TRI_EDGE2 = 6
+TRI_CDF = 9  # share of its mesh's area in the mesh's triangles up to this one
+TRI_WIDTH = 10
 
 # -- vertex table of the mesh accelerator: one 64-byte row per vertex --------------------
 VTX_POS = 0  # x, y, z (3 columns)

@@ -80,7 +80,8 @@ def render_band(band: Band, integrator, width, height, grid=0):
 
 
 def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=None,
-           bands=None, scene_path=None, integrator="whitted", aa=None, aa_depth=2) -> Image:
+           bands=None, scene_path=None, integrator="whitted", aa=None, aa_depth=2,
+           denoise=False) -> Image:
     """Render `scene`; returns an `Image` (beauty, alpha, depth/normal/albedo/object_id).
 
     The same scene, size, spp and seed give a bit-identical image for any thread count.
@@ -117,6 +118,9 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
             band.each(first_hit_aovs, len(pixels), pixels, spp, first.obj, first.t,
                       first.normal, built.materials, alpha, depth, normal, albedo, object_id)
             textured_albedo(built, first, pixels, spp, albedo)
+            planes = {"albedo": albedo, "normal": normal}
+            for name, per_sample in band.aovs.items():  # the integrator's own AOVs
+                planes[name][pixels] = per_sample.reshape(-1, spp, 3).mean(axis=1)
             done_rows = y1
             if progress is not None:
                 progress(done_rows, height)
@@ -151,4 +155,8 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     img.stats = stats
     if interrupted:
         raise RenderInterrupted(img)
+    if denoise:
+        from .denoise import denoise_image
+
+        img = denoise_image(img)
     return img

@@ -6,6 +6,7 @@ import numbers
 from dataclasses import dataclass, field
 
 from .camera import Camera
+from .environment import Environment
 from .lights import DirectionalLight, PointLight, RectLight, SphereLight
 from .objects import Group, Object
 from .values import check_colour
@@ -34,7 +35,7 @@ class Scene:
     camera: Camera
     objects: tuple = ()
     lights: tuple = ()
-    background: Sky = field(default_factory=Sky)
+    background: Sky | Environment = field(default_factory=Sky)
     ambient: tuple = (0.1, 0.1, 0.1)
     max_depth: int = 5
 
@@ -55,7 +56,7 @@ class Scene:
         object.__setattr__(self, "objects", objs)
         object.__setattr__(self, "lights", lights)
         check_colour(self.ambient, "scene ambient")
-        if not isinstance(self.background, Sky):
+        if not isinstance(self.background, Sky | Environment):
             object.__setattr__(self, "background", Sky.constant(self.background))
         if isinstance(self.max_depth, bool) or not isinstance(self.max_depth, numbers.Integral):
             raise TypeError(f"max_depth must be a whole number, got {self.max_depth!r}")

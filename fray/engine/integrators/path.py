@@ -21,31 +21,60 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kernels import add_sky
-from ..layout import LIGHT_DIRECTIONAL, LIGHT_KIND, LIGHT_RECT, LIGHT_RGB
+from ..envmap import NO_ENV, background
+from ..layout import (
+    LIGHT_AREA,
+    LIGHT_DIRECTIONAL,
+    LIGHT_ENV,
+    LIGHT_KIND,
+    LIGHT_MESH,
+    LIGHT_RECT,
+    LIGHT_RGB,
+)
 from ..tracer import closest_hit
-from .path_kernels import add_direct, add_emission, direct_light, hit_lights, scatter
+from .path_kernels import (
+    add_direct,
+    add_emission,
+    add_environment,
+    direct_light,
+    hit_lights,
+    record_aovs,
+    scatter,
+)
 
-__all__ = ["radiance", "light_power", "ROULETTE_DEPTH"]
+__all__ = ["radiance", "light_table", "light_power", "ROULETTE_DEPTH"]
 
 ROULETTE_DEPTH = 3  # bounces 0, 1, 2 (0: the camera ray's hit) are never rouletted
 
 
-def light_power(built):
-    """Emitted power of each light (mean over rgb), by which next-event estimation picks:
-    4 pi I for point and sphere lights, 2 pi I for a two-sided rect light, and E times
-    the area of the scene's bounding disc for a directional light."""
-    lights = built.lights
+def light_table(built):
+    """The lights next-event estimation picks from: the scene's lights, then the emitters
+    (emissive meshes, the environment map) only this integrator samples."""
+    if built.emitters is None or not len(built.emitters):
+        return built.lights
+    return np.ascontiguousarray(np.concatenate([built.lights, built.emitters]))
+
+
+def light_power(built, lights=None):
+    """Emitted power of each light of `light_table` (mean over rgb), by which next-event
+    estimation picks: 4 pi I for point and sphere lights, 2 pi I for a two-sided rect
+    light, 2 pi L A for a (two-sided) emissive mesh of radiance L and area A, and for a
+    directional light E, for the environment map pi L (both over the area of the scene's
+    bounding disc, as pbrt-v4's power light sampler; for the map also 4 pi steradians)."""
+    lights = light_table(built) if lights is None else lights
     rgb = lights[:, LIGHT_RGB:LIGHT_RGB + 3].mean(axis=1)
     kind = lights[:, LIGHT_KIND]
+    disc = np.pi * (built.scale / 2) ** 2
     factor = np.where(kind == LIGHT_RECT, 2 * np.pi, 4 * np.pi)
-    factor = np.where(kind == LIGHT_DIRECTIONAL, np.pi * (built.scale / 2) ** 2, factor)
+    factor = np.where(kind == LIGHT_DIRECTIONAL, disc, factor)
+    factor = np.where(kind == LIGHT_MESH, 2 * np.pi * lights[:, LIGHT_AREA], factor)
+    factor = np.where(kind == LIGHT_ENV, 4 * np.pi * disc, factor)
     return rgb * factor
 
 
-def _light_choice(built):
+def _light_choice(built, lights):
     """(cdf, probability) of picking each light; None where no light emits."""
-    power = light_power(built)
+    power = light_power(built, lights)
     total = power.sum()
     if not total > 0:
         return None
@@ -67,8 +96,20 @@ def _visible(built, origins, dirs, tmax, stats):
     return out
 
 
+def _emitter_tables(built, n_lights):
+    """(emitter_of as rows of the light table, triangles, env tables, env light row)."""
+    n_obj = len(built.materials)
+    if built.emitter_of is None:
+        return np.full(max(n_obj, 1), -1, np.int64), np.zeros((0, 10)), NO_ENV, -1
+    of = np.where(built.emitter_of >= 0, built.emitter_of + len(built.lights), -1)
+    env = built.environment
+    return (np.append(of, -1).astype(np.int64), built.emitter_tris,
+            NO_ENV if env is None else env, n_lights - 1 if env is not None else -1)
+
+
 def radiance(band, origins, dirs, first):
-    """Radiance (n, 3) of the band's n camera rays, whose closest hits are `first`."""
+    """Radiance (n, 3) of the band's n camera rays, whose closest hits are `first`; the
+    albedo and normal of each path's first non-delta vertex go to band.aovs."""
     built, scene = band.built, band.scene
     pixels, spp, seed, stats = band.pixels, band.spp, band.seed, band.stats
     n = len(dirs)
@@ -79,11 +120,14 @@ def radiance(band, origins, dirs, first):
     sample_id = np.arange(n)
     prev_pdf = np.zeros(n)
     prev_delta = np.ones(n, dtype=bool)  # the camera: emission seen from it is unweighted
-    horizon = np.asarray(scene.background.horizon, dtype=np.float64)
-    zenith = np.asarray(scene.background.zenith, dtype=np.float64)
-    materials, lights = built.materials, built.lights
-    choice = _light_choice(built)
+    materials, lights = built.materials, light_table(built)
+    emitter_of, tris, env, env_light = _emitter_tables(built, len(lights))
+    sky, sky_args = background(built, scene)
+    choice = _light_choice(built, lights)
     cdf, pick = choice if choice is not None else (np.ones(1), np.zeros(max(1, len(lights))))
+    found = np.zeros(n, dtype=bool)
+    albedo, normal = np.zeros((n, 3)), np.zeros((n, 3))
+    band.aovs.update(albedo=albedo, normal=normal)
     h = first
     for depth in range(scene.max_depth + 1):
         k = len(dirs)
@@ -93,20 +137,28 @@ def radiance(band, origins, dirs, first):
             h = closest_hit(built, origins, dirs, np.inf, stats)
         light, light_t = np.empty(k, dtype=np.int64), np.empty(k)
         band.each(hit_lights, k, origins, dirs, h.t, lights, light, light_t)
-        band.each(add_emission, k, rad, sample_id, beta, origins, dirs, h.obj, light, light_t,
-                  lights, pick, materials, prev_pdf, prev_delta)
+        band.each(add_emission, k, rad, sample_id, beta, origins, dirs, h.obj, h.t,
+                  h.geo_normal, light, light_t, lights, pick, emitter_of, materials, prev_pdf,
+                  prev_delta)
         ends = h.obj.copy()
         ends[light >= 0] = 0  # a light hit is not a miss
-        band.each(add_sky, k, rad, sample_id, beta, dirs, ends, horizon, zenith)
+        if env_light >= 0:
+            band.each(add_environment, k, rad, sample_id, beta, dirs, ends, env, env_light,
+                      pick, prev_pdf, prev_delta)
+        else:
+            band.each(sky, k, rad, sample_id, beta, dirs, ends, *sky_args)
         idx = np.flatnonzero((h.obj >= 0) & (light < 0))
         m = len(idx)
+        if m:
+            band.each(record_aovs, m, idx, h.obj, h.normal, dirs, materials, beta, sample_id,
+                      found, albedo, normal)
         if m == 0 or depth == scene.max_depth:
             break
         if choice is not None:
             so, sd, st, srgb = np.empty((m, 3)), np.empty((m, 3)), np.empty(m), np.empty((m, 3))
             band.each(direct_light, m, idx, h.obj, h.position, h.normal, h.geo_normal, dirs,
-                      h.offset, materials, lights, cdf, pick, sample_id, pixels, spp, seed,
-                      depth, beta, so, sd, st, srgb)
+                      h.offset, materials, lights, tris, env, cdf, pick, sample_id, pixels,
+                      spp, seed, depth, beta, so, sd, st, srgb)
             vis = _visible(built, so, sd, st, stats)
             band.each(add_direct, m, rad, sample_id, idx, srgb, vis)
         no, nd, nb = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))

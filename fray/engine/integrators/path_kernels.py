@@ -20,6 +20,7 @@ import math
 import numba
 import numpy as np
 
+from ..envmap_kernels import env_pdf, env_radiance, env_sample
 from ..layout import (
     DIM_PATH_DIRECTION,
     DIM_PATH_FRESNEL,
@@ -28,10 +29,15 @@ from ..layout import (
     DIM_PATH_LOBE,
     DIM_PATH_ROULETTE,
     DIM_STRIDE,
+    LIGHT_AREA,
+    LIGHT_COUNT,
     LIGHT_DIRECTIONAL,
     LIGHT_EDGE1,
     LIGHT_EDGE2,
+    LIGHT_ENV,
+    LIGHT_FIRST,
     LIGHT_KIND,
+    LIGHT_MESH,
     LIGHT_POINT,
     LIGHT_POS,
     LIGHT_RADIUS,
@@ -40,15 +46,22 @@ from ..layout import (
     LIGHT_SPHERE,
     MAT_COLOR,
     MAT_EMISSION,
+    TRI_CDF,
+    TRI_EDGE1,
+    TRI_EDGE2,
+    TRI_V0,
 )
 from ..rng import uniform
 from ..vecmath import add, cross, div, dot, face_forward, length, load3, neg, scale, store3, sub
 from .bsdf_kernels import eval_base, frame, lobe_weights, sample
 
-__all__ = ["hit_lights", "add_emission", "direct_light", "add_direct", "scatter",
-           "power_heuristic", "ROULETTE_CAP"]
+__all__ = ["hit_lights", "add_emission", "add_environment", "direct_light", "add_direct",
+           "scatter", "record_aovs", "power_heuristic", "ROULETTE_CAP", "SHADOW_EPSILON"]
 
 ROULETTE_CAP = 0.95  # a path survives Russian roulette with at most this probability
+# A shadow ray to a point on an emissive mesh stops this fraction of its length short, so
+# that the mesh itself (in the accelerator, float32) does not occlude it (pbrt's value)
+SHADOW_EPSILON = 1e-4
 
 
 @numba.njit(cache=True, inline="always")
@@ -65,6 +78,8 @@ def power_heuristic(fa, ga):
 def _radiance(lights, li):
     """Emitted radiance of area light li (see the module docstring)."""
     kind = int(lights[li, LIGHT_KIND])
+    if kind == LIGHT_MESH:
+        return load3(lights, li, LIGHT_RGB)
     if kind == LIGHT_SPHERE:
         r = lights[li, LIGHT_RADIUS]
         k = 1.0 / (math.pi * r * r)
@@ -134,14 +149,54 @@ def _light_pdf(lights, li, p, d, t):
     return t * t / (area * cos_l) if cos_l > 0.0 else 0.0
 
 
+@numba.njit(cache=True, inline="always")
+def _mesh_pdf(lights, li, d, t, ng):
+    """Solid-angle density with which `_sample_mesh` draws direction d, whose ray meets
+    mesh light li at distance t where its geometric normal is ng."""
+    cos_l = abs(dot(ng, d))
+    return t * t / (lights[li, LIGHT_AREA] * cos_l) if cos_l > 0.0 else 0.0
+
+
 @numba.njit(cache=True)
-def _sample_light(lights, li, p, u1, u2):
+def _sample_mesh(lights, li, tris, p, u1, u2):
+    """A point on mesh light li uniform in area (a triangle by its area share, u1 reused
+    within its interval): (wi, distance, radiance, solid-angle pdf)."""
+    lo = int(lights[li, LIGHT_FIRST])
+    hi = lo + int(lights[li, LIGHT_COUNT])
+    k = lo
+    while k < hi - 1 and tris[k, TRI_CDF] <= u1:  # the first triangle whose cdf passes u1
+        k += 1
+    c0 = tris[k - 1, TRI_CDF] if k > lo else 0.0
+    u1 = min(max((u1 - c0) / max(tris[k, TRI_CDF] - c0, 1e-300), 0.0), 1.0)
+    su = math.sqrt(u1)
+    e1 = load3(tris, k, TRI_EDGE1)
+    e2 = load3(tris, k, TRI_EDGE2)
+    q = add(load3(tris, k, TRI_V0), add(scale(e1, su * (1.0 - u2)), scale(e2, su * u2)))
+    w = sub(q, p)
+    dist = length(w)
+    if not dist > 0.0:
+        return w, 0.0, load3(lights, li, LIGHT_RGB), 0.0
+    wi = div(w, dist)
+    ng = cross(e1, e2)
+    ng = div(ng, length(ng))
+    return wi, dist, load3(lights, li, LIGHT_RGB), _mesh_pdf(lights, li, wi, dist, ng)
+
+
+@numba.njit(cache=True)
+def _sample_light(lights, li, tris, env, p, u1, u2):
     """A direction from p towards light li: (wi, distance, incident radiance, solid-angle
     pdf, delta). Delta lights give their irradiance-per-cosine and pdf 1; pdf 0 means no
-    sample (p inside a sphere light, or edge-on to a rect)."""
+    sample (p inside a sphere light, or edge-on to a rect). The environment map's
+    distance is inf."""
     kind = int(lights[li, LIGHT_KIND])
     rgb = load3(lights, li, LIGHT_RGB)
     c = load3(lights, li, LIGHT_POS)
+    if kind == LIGHT_ENV:
+        wi, pdf = env_sample(env, u1, u2)
+        return wi, np.inf, env_radiance(env, wi), pdf, False
+    if kind == LIGHT_MESH:
+        wi, dist, le, pdf = _sample_mesh(lights, li, tris, p, u1, u2)
+        return wi, dist, le, pdf, False
     if kind == LIGHT_DIRECTIONAL:  # travels along its direction
         w = neg(c)
         return div(w, length(w)), np.inf, rgb, 1.0, True
@@ -194,12 +249,13 @@ def hit_lights(a, b, origins, dirs, t_hit, lights, light, light_t):
 
 
 @numba.njit(cache=True, nogil=True)
-def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, light, light_t, lights,
-                 pick, materials, prev_pdf, prev_delta):
+def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, t_hit, geo_normal,
+                 light, light_t, lights, pick, emitter_of, materials, prev_pdf, prev_delta):
     """radiance[sample_id] += beta * emitted radiance where rays a..b end: an area light,
-    weighted by the power heuristic against next-event estimation unless the previous
-    vertex was a delta lobe or the camera (prev_delta); or a surface's MAT_EMISSION,
-    unweighted, since next-event estimation never samples emissive surfaces."""
+    or a surface's MAT_EMISSION. Weighted by the power heuristic against next-event
+    estimation unless the previous vertex was a delta lobe or the camera (prev_delta),
+    or the surface is not a light next-event estimation samples (emitter_of[obj] < 0:
+    emissive implicit and exact surfaces)."""
     for i in range(a, b):
         s = sample_id[i]
         li = light[i]
@@ -214,8 +270,33 @@ def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, light, lig
                 radiance[s, c] += beta[i, c] * le[c] * w
         elif obj[i] >= 0:
             m = obj[i]
+            w = 1.0
+            le = emitter_of[m]
+            if le >= 0 and not prev_delta[i]:
+                pl = pick[le] * _mesh_pdf(lights, le, load3(dirs, i, 0), t_hit[i],
+                                          load3(geo_normal, i, 0))
+                w = power_heuristic(prev_pdf[i], pl)
             for c in range(3):
-                radiance[s, c] += beta[i, c] * materials[m, MAT_EMISSION + c]
+                radiance[s, c] += beta[i, c] * materials[m, MAT_EMISSION + c] * w
+
+
+@numba.njit(cache=True, nogil=True)
+def add_environment(a, b, radiance, sample_id, beta, dirs, ends, env, env_light, pick,
+                    prev_pdf, prev_delta):
+    """radiance[sample_id] += beta * map radiance for rays a..b that leave the scene
+    (ends < 0), weighted by the power heuristic against next-event estimation of the map
+    (light env_light) unless the previous vertex was a delta lobe or the camera."""
+    for i in range(a, b):
+        if ends[i] >= 0:
+            continue
+        d = load3(dirs, i, 0)
+        le = env_radiance(env, d)
+        w = 1.0
+        if not prev_delta[i]:
+            w = power_heuristic(prev_pdf[i], pick[env_light] * env_pdf(env, d))
+        s = sample_id[i]
+        for c in range(3):
+            radiance[s, c] += beta[i, c] * le[c] * w
 
 
 @numba.njit(cache=True, inline="always")
@@ -230,8 +311,8 @@ def _pick_light(cdf, u):
 
 @numba.njit(cache=True, nogil=True)
 def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, lights,
-                 cdf, pick, sample_id, pixels, spp, seed, bounce, beta, s_orig, s_dir,
-                 s_tmax, s_rgb):
+                 tris, env, cdf, pick, sample_id, pixels, spp, seed, bounce, beta, s_orig,
+                 s_dir, s_tmax, s_rgb):
     """Next-event estimation for hit rays idx[i], i in a..b: one light chosen by power
     (cdf, pick), one point on it, and the shadow ray plus the unshadowed contribution
     beta * f cos L / p (power-heuristic weighted for area lights), written at i; tmax 0
@@ -255,7 +336,7 @@ def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, material
         u1 = uniform(seed, pixel, smp, dim + DIM_PATH_LIGHT_POINT)
         u2 = uniform(seed, pixel, smp, dim + DIM_PATH_LIGHT_POINT + 1)
         p = load3(pos, r, 0)
-        wi, dist, le, pdf_l, delta = _sample_light(lights, li, p, u1, u2)
+        wi, dist, le, pdf_l, delta = _sample_light(lights, li, tris, env, p, u1, u2)
         if pdf_l <= 0.0:
             continue
         k, pdf_b = eval_base(materials, m, n, ng, neg(d), wi)
@@ -269,6 +350,8 @@ def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, material
         if s_rgb[i, 0] > 0.0 or s_rgb[i, 1] > 0.0 or s_rgb[i, 2] > 0.0:
             store3(s_orig, i, 0, add(p, scale(ng, offset[r])))
             store3(s_dir, i, 0, wi)
+            if int(lights[li, LIGHT_KIND]) == LIGHT_MESH:
+                dist *= 1.0 - SHADOW_EPSILON
             s_tmax[i] = max(dist - offset[r], 0.0) if dist < np.inf else dist
 
 
@@ -326,3 +409,23 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, be
         o_eta[i] = ne
         o_pdf[i] = pdf
         o_delta[i] = delta
+
+
+@numba.njit(cache=True, nogil=True)
+def record_aovs(a, b, idx, obj, normal, dirs, materials, beta, sample_id, found, albedo,
+                normal_out):
+    """Albedo and normal AOVs of the first vertex with a non-delta lobe on each path (what
+    a denoiser is guided by: through mirrors and glass, the surface seen in them): for
+    hits idx[i], i in a..b, whose sample has none yet, albedo = beta * MAT_COLOR (the
+    specular chain's throughput tints it) and the shading normal facing the ray."""
+    for i in range(a, b):
+        r = idx[i]
+        s = sample_id[r]
+        m = obj[r]
+        if found[s] or lobe_weights(materials, m)[0] <= 0.0:
+            continue
+        found[s] = True
+        n = face_forward(load3(normal, r, 0), load3(dirs, r, 0))
+        for c in range(3):
+            albedo[s, c] = beta[r, c] * materials[m, MAT_COLOR + c]
+            normal_out[s, c] = n[c]

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kernels import add_sky
+from ..envmap import background
 from ..layout import LIGHT_SAMPLES
 from ..texturing import hit_materials
 from ..tracer import clear_lifts, closest_hit, shadow_transmittance
@@ -38,8 +38,7 @@ def radiance(band, origins, dirs, first):
     weight = np.broadcast_to(np.ones(3), (n, 3))  # w * x == x: the first bounce's weight
     sample_id = np.arange(n)
     ambient = np.asarray(scene.ambient, dtype=np.float64)
-    horizon = np.asarray(scene.background.horizon, dtype=np.float64)
-    zenith = np.asarray(scene.background.zenith, dtype=np.float64)
+    sky, sky_args = background(built, scene)  # the sky's colours or an environment map
     lights = built.lights
     total = int(lights[:, LIGHT_SAMPLES].sum()) if len(lights) else 0
     no_light = np.zeros((0, 3))
@@ -52,7 +51,7 @@ def radiance(band, origins, dirs, first):
         if total:
             h = clear_lifts(built, h, stats)
         sums = band.each if depth == 0 else band.in_order
-        sums(add_sky, len(origins), rad, sample_id, weight, dirs, h.obj, horizon, zenith)
+        sums(sky, len(origins), rad, sample_id, weight, dirs, h.obj, *sky_args)
         idx = np.flatnonzero(h.obj >= 0)
         m = len(idx)
         if m == 0:
@@ -84,7 +83,7 @@ def radiance(band, origins, dirs, first):
         if depth == scene.max_depth:
             # out of bounces: the rays a mirror or glass would follow see the environment
             # (what an open path would most likely reach), not black
-            band.in_order(add_sky, len(origins), rad, sample_id, weight, dirs,
-                          np.full(len(origins), -1, dtype=h.obj.dtype), horizon, zenith)
+            band.in_order(sky, len(origins), rad, sample_id, weight, dirs,
+                          np.full(len(origins), -1, dtype=h.obj.dtype), *sky_args)
             break
     return rad
