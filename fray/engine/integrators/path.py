@@ -88,8 +88,11 @@ def _visible(built, origins, dirs, tmax, stats):
     out = np.zeros(len(tmax), dtype=bool)
     if len(todo) == 0:
         return out
-    if not built.implicits:
-        out[todo] = ~built.accelerator.occluded(origins, dirs, tmax, rows=todo)
+    if not built.implicits:  # any-hit queries: exact shapes first, then Embree
+        if built.quadrics is not None:
+            todo = todo[~built.quadrics.occluded(origins[todo], dirs[todo], tmax[todo])]
+        if len(todo):
+            out[todo] = ~built.accelerator.occluded(origins, dirs, tmax, rows=todo)
         return out
     h = closest_hit(built, origins[todo], dirs[todo], tmax[todo], stats)
     out[todo] = h.obj < 0

@@ -1,0 +1,251 @@
+"""fray's path integrator against Mitsuba 3 at equal time, on one twin scene.
+
+The scene (issue 15): three diffuse spheres on a diffuse floor (a 20 x 20 quad) under a
+2 x 2 rectangle light of radiance 10, black background, 640x480, path tracing with
+fray max_depth 5 (= Mitsuba's 6: Mitsuba counts the camera segment), box pixel filter,
+independent random samples in both. Against a Mitsuba 2048-spp reference it prints, at
+equal wall time (1) of the render call alone and (2) of the whole process (start to
+image in memory: imports, scene load, JIT / numba cache, render), the mean HDR-FLIP
+(`flip_evaluator.evaluate(ref, test, "HDR")`) and relMSE (mean (x - ref)^2 /
+(ref^2 + 1e-2)) of each renderer's image, raw and after the same OIDN pass (HDR,
+albedo + normal guides from each renderer's own AOVs; `fray.engine.denoise.denoise`).
+
+Mitsuba renders `--mitsuba-spp` (default 16) samples; fray's samples per pixel for each
+equal-time budget come from a linear fit of its time against spp (two calibration runs),
+rounded down so that fray never gets more time. Every timed run is a fresh process with
+warm caches (numba's, Dr.Jit's kernel cache): a warm-up run of each comes first.
+
+Mitsuba and flip-evaluator live in their own venv (FRAY_MITSUBA_PYTHON, default
+/tmp/mitsuba-venv/bin/python):
+    python3 -m venv /tmp/mitsuba-venv && /tmp/mitsuba-venv/bin/pip install mitsuba \\
+        flip-evaluator
+and its llvm_ad_rgb variant needs LLVM: on Debian 12 `apt-get install libllvm19`, then
+DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1 (the default here if that
+file exists). Without them the bench says what is missing and exits 0.
+Run: `.venv/bin/python bench/vs_mitsuba.py` (about 5-10 min, most of it the reference,
+which is kept in --out and reused).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+MITSUBA_PYTHON = os.environ.get("FRAY_MITSUBA_PYTHON", "/tmp/mitsuba-venv/bin/python")
+LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
+W, H = 640, 480
+MAX_DEPTH = 5  # fray's (pbrt's) meaning; Mitsuba's is this + 1
+EPS = 1e-2  # relMSE's epsilon
+
+EYE, TARGET, FOV = (0.0, 2.2, 6.5), (0.0, 0.6, 0.0), 40.0  # vertical fov
+FLOOR = (10.0, (0.6, 0.6, 0.6))  # half size, albedo
+SPHERES = (((-1.3, 0.5, 0.0), 0.5, (0.7, 0.2, 0.2)),
+           ((0.0, 0.7, -0.5), 0.7, (0.2, 0.6, 0.2)),
+           ((1.3, 0.5, 0.3), 0.5, (0.2, 0.3, 0.7)))
+LIGHT_Y, LIGHT_HALF, RADIANCE = 3.0, 1.0, 10.0  # a 2 x 2 square at y = 3 facing down
+
+MITSUBA_SCRIPT = r"""
+import json, os, sys, time
+import numpy as np
+import mitsuba as mi
+mi.set_variant("llvm_ad_rgb")
+from mitsuba import ScalarTransform4f as T
+a = json.loads(sys.argv[1])
+d = {"type": "scene",
+     "integrator": {"type": "aov", "aovs": "albedo:albedo,nn:sh_normal",
+                    "img": {"type": "path", "max_depth": a["max_depth"] + 1}},
+     "sensor": {"type": "perspective", "fov": a["fov"], "fov_axis": "y",
+                "to_world": T().look_at(origin=a["eye"], target=a["target"], up=[0, 1, 0]),
+                "film": {"type": "hdrfilm", "width": a["w"], "height": a["h"],
+                         "rfilter": {"type": "box"}},
+                "sampler": {"type": "independent", "sample_count": a["spp"]}},
+     "floor": {"type": "rectangle", "to_world": T().rotate([1, 0, 0], -90).scale(a["floor"]),
+               "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb",
+                                                           "value": a["floor_rgb"]}}},
+     "light": {"type": "rectangle",
+               "to_world": T().translate([0, a["light_y"], 0]).rotate([1, 0, 0], 90)
+                              .scale(a["light_half"]),
+               "emitter": {"type": "area", "radiance": {"type": "rgb",
+                                                        "value": a["radiance"]}}}}
+for k, (c, r, rgb) in enumerate(a["spheres"]):
+    d[f"s{k}"] = {"type": "sphere", "center": c, "radius": r,
+                  "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": rgb}}}
+scene = mi.load_dict(d)
+passes = max(1, a["spp"] // 256)  # the reference in passes of at most 256 spp
+spp = a["spp"] // passes
+t1 = time.perf_counter()
+acc = 0.0
+for p in range(passes):
+    acc = acc + np.array(mi.render(scene, spp=spp, seed=a["seed"] + p), dtype=np.float64)
+img = acc / passes
+t2 = time.perf_counter()
+t3 = time.time()
+np.save(a["out"], img.astype(np.float32))  # colour, albedo, normal
+print(json.dumps({"render_s": t2 - t1,
+                  "process_s": t3 - float(os.environ["FRAY_BENCH_T0"])}))
+"""
+
+FLIP_SCRIPT = r"""
+import json, sys
+import numpy as np
+import flip_evaluator as flip
+ref = np.load(sys.argv[1])[..., :3]
+print(json.dumps([float(flip.evaluate(ref, np.load(p), "HDR")[1]) for p in sys.argv[2:]]))
+"""
+
+
+def fray_scene():
+    import fray
+    from fray.geometry.mesh import Mesh
+
+    s, albedo = FLOOR
+    floor = Mesh(np.array([[-s, 0, -s], [s, 0, -s], [s, 0, s], [-s, 0, s]], dtype=float),
+                 np.array([[0, 2, 1], [0, 3, 2]]))
+    objs = [fray.obj(floor, fray.Material(color=albedo))]
+    objs += [fray.obj(fray.shapes.sphere(c, r), fray.Material(color=rgb))
+             for c, r, rgb in SPHERES]
+    h = LIGHT_HALF
+    light = fray.rect_light((-h, LIGHT_Y, -h), (2 * h, 0, 0), (0, 0, 2 * h),
+                            intensity=RADIANCE * (2 * h) ** 2)  # radiance = I / area
+    return fray.Scene(fray.look_at(EYE, TARGET, fov=FOV), tuple(objs), (light,),
+                      background=(0, 0, 0), max_depth=MAX_DEPTH)
+
+
+def _fray_worker(spp, seed, out, w, h):
+    """One fray render in this (fresh) process: image + albedo + normal to `out`."""
+    t0 = float(os.environ["FRAY_BENCH_T0"])
+    import fray
+
+    scene = fray_scene()
+    t1 = time.perf_counter()
+    img = fray.render(scene, w, h, spp=spp, seed=seed, integrator="path")
+    t2, t3 = time.perf_counter(), time.time()
+    np.save(out, np.concatenate([img.beauty, img["albedo"], img["normal"]], axis=-1))
+    print(json.dumps({"render_s": t2 - t1, "process_s": t3 - t0}))
+
+
+def _run(cmd, env=None):
+    t0 = time.time()
+    env = {**os.environ, **(env or {}), "FRAY_BENCH_T0": repr(t0)}
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if r.returncode:
+        sys.exit(f"vs_mitsuba: {cmd[0]} failed:\n{r.stderr[-2000:]}")
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def _mitsuba(spp, seed, out):
+    args = {"w": W, "h": H, "spp": spp, "seed": seed, "out": str(out), "max_depth": MAX_DEPTH,
+            "eye": list(EYE), "target": list(TARGET), "fov": FOV, "floor": FLOOR[0],
+            "floor_rgb": list(FLOOR[1]), "light_y": LIGHT_Y, "light_half": LIGHT_HALF,
+            "radiance": [RADIANCE] * 3, "spheres": [list(s) for s in SPHERES]}
+    env = {"DRJIT_LIBLLVM_PATH": os.environ.get("DRJIT_LIBLLVM_PATH", LLVM)}
+    return _run([MITSUBA_PYTHON, "-c", MITSUBA_SCRIPT, json.dumps(args)], env)
+
+
+def _fray(spp, seed, out):
+    return _run([sys.executable, __file__, "--fray-worker", str(spp), str(seed), str(out),
+                 str(W), str(H)])
+
+
+def _missing() -> str | None:
+    if not Path(MITSUBA_PYTHON).exists():
+        return f"no Mitsuba venv at {MITSUBA_PYTHON} (set FRAY_MITSUBA_PYTHON)"
+    llvm = os.environ.get("DRJIT_LIBLLVM_PATH", LLVM)
+    if not Path(llvm).exists():
+        return f"no LLVM library at {llvm} (apt-get install libllvm19, or set DRJIT_LIBLLVM_PATH)"
+    r = subprocess.run([MITSUBA_PYTHON, "-c", "import mitsuba, flip_evaluator"],
+                       capture_output=True, text=True)
+    if r.returncode:
+        return f"{MITSUBA_PYTHON} cannot import mitsuba and flip_evaluator: " \
+               f"{r.stderr.strip().splitlines()[-1] if r.stderr.strip() else r.returncode}"
+    return None
+
+
+def rel_mse(ref, x):
+    return float(np.mean((x - ref) ** 2 / (ref ** 2 + EPS)))
+
+
+def _spp_for(budget, calib):
+    """Largest spp whose fitted time (a + b spp over the calibration runs) fits budget."""
+    (s0, t0), (s1, t1) = calib
+    b = (t1 - t0) / (s1 - s0)
+    a = t0 - b * s0
+    return max(1, int((budget - a) / b)) if b > 0 else s1
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", default="/tmp/fray-vs-mitsuba")
+    p.add_argument("--mitsuba-spp", type=int, default=16)
+    p.add_argument("--ref-spp", type=int, default=2048)
+    p.add_argument("--fray-worker", nargs=5, help=argparse.SUPPRESS)
+    a = p.parse_args(argv)
+    if a.fray_worker:
+        spp, seed, out, w, h = a.fray_worker
+        return _fray_worker(int(spp), int(seed), out, int(w), int(h))
+    why = _missing()
+    if why:
+        print(f"vs_mitsuba: skipped: {why}")
+        return 0
+    from fray.engine.denoise import denoise
+
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ref_path = out / f"ref_{a.ref_spp}.npy"
+    cpu0 = os.times()
+    if not ref_path.exists():
+        print(f"reference: Mitsuba {a.ref_spp} spp ...", flush=True)
+        r = _mitsuba(a.ref_spp, 1000, ref_path)
+        print(f"  {r['render_s']:.1f} s", flush=True)
+    ref = np.load(ref_path)[..., :3].astype(np.float64)
+
+    _mitsuba(a.mitsuba_spp, 1, out / "warm_mi.npy")  # warm Dr.Jit's kernel cache
+    _fray(1, 1, out / "warm_fray.npy")  # warm numba's cache
+    mi_run = _mitsuba(a.mitsuba_spp, 2, out / "mitsuba.npy")
+    calib = [(s, _fray(s, 3, out / f"cal{s}.npy")) for s in (2, 8)]
+    runs = {"mitsuba": (a.mitsuba_spp, mi_run, out / "mitsuba.npy")}
+    for key in ("render_s", "process_s"):
+        spp = _spp_for(mi_run[key], [(s, r[key]) for s, r in calib])
+        path = out / f"fray_{key}.npy"
+        runs[f"fray ({key[:-2]})"] = (spp, _fray(spp, 4, path), path)
+
+    rows, files = [], []
+    for name, (spp, r, path) in runs.items():
+        x = np.load(path).astype(np.float64)
+        col, alb, nrm = x[..., :3], x[..., 3:6], x[..., 6:9]
+        t = time.perf_counter()
+        den = denoise(col, alb, nrm).astype(np.float64)
+        oidn_s = time.perf_counter() - t
+        for kind, img in (("raw", col), ("oidn", den)):
+            f = out / f"eval_{len(files)}.npy"
+            np.save(f, img.astype(np.float32))
+            files.append(f)
+            rows.append([name, spp, r["render_s"], r["process_s"], kind, rel_mse(ref, img),
+                         oidn_s if kind == "oidn" else 0.0])
+    flips = _run([MITSUBA_PYTHON, "-c", FLIP_SCRIPT, str(ref_path), *map(str, files)])
+    cpu1 = os.times()
+    print(f"\n{W}x{H}, max_depth {MAX_DEPTH} (fray) / {MAX_DEPTH + 1} (Mitsuba), reference "
+          f"Mitsuba {a.ref_spp} spp; load average {os.getloadavg()[0]:.1f}, "
+          f"{os.cpu_count()} cores, children CPU {cpu1.children_user - cpu0.children_user:.0f}"
+          f" s user + {cpu1.children_system - cpu0.children_system:.0f} s sys")
+    print(f"mean fray - Mitsuba-ref radiance at equal render time: "
+          f"{np.load(out / 'fray_render_s.npy')[..., :3].mean() - ref.mean():+.4f} "
+          f"(ref mean {ref.mean():.4f})")
+    print(f"{'renderer (equal time)':26s} {'spp':>4s} {'render s':>8s} {'process s':>9s} "
+          f"{'pass':>5s} {'HDR-FLIP':>8s} {'relMSE':>8s} {'OIDN s':>6s}")
+    for row, fl in zip(rows, flips, strict=True):
+        name, spp, rs, ps, kind, rm, ds = row
+        print(f"{name:26s} {spp:4d} {rs:8.2f} {ps:9.2f} {kind:>5s} {fl:8.4f} {rm:8.4f} "
+              f"{ds:6.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
