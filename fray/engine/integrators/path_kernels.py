@@ -162,10 +162,14 @@ def _sample_mesh(lights, li, tris, p, u1, u2):
     """A point on mesh light li uniform in area (a triangle by its area share, u1 reused
     within its interval): (wi, distance, radiance, solid-angle pdf)."""
     lo = int(lights[li, LIGHT_FIRST])
-    hi = lo + int(lights[li, LIGHT_COUNT])
     k = lo
-    while k < hi - 1 and tris[k, TRI_CDF] <= u1:  # the first triangle whose cdf passes u1
-        k += 1
+    hi = lo + int(lights[li, LIGHT_COUNT]) - 1
+    while k < hi:  # binary search: the first triangle whose cdf passes u1
+        mid = (k + hi) // 2
+        if tris[mid, TRI_CDF] <= u1:
+            k = mid + 1
+        else:
+            hi = mid
     c0 = tris[k - 1, TRI_CDF] if k > lo else 0.0
     u1 = min(max((u1 - c0) / max(tris[k, TRI_CDF] - c0, 1e-300), 0.0), 1.0)
     su = math.sqrt(u1)
