@@ -15,17 +15,21 @@ MATERIAL_SPANS = {"MAT_COLOR": 3, "MAT_DIFFUSE": 1, "MAT_SPECULAR": 1, "MAT_SHIN
                   "MAT_REFLECTION": 1, "MAT_METALLIC": 1, "MAT_TRANSMISSION": 1,
                   "MAT_IOR": 1, "MAT_AMBIENT": 1, "MAT_EMISSION": 3}
 LIGHT_SPANS = {"LIGHT_KIND": 1, "LIGHT_POS": 3, "LIGHT_EDGE1": 3, "LIGHT_EDGE2": 3,
-               "LIGHT_RGB": 3, "LIGHT_RADIUS": 1, "LIGHT_SAMPLES": 1}
+               "LIGHT_RGB": 3, "LIGHT_RADIUS": 1, "LIGHT_SAMPLES": 1, "LIGHT_AREA": 1,
+               "LIGHT_FIRST": 1, "LIGHT_COUNT": 1}
 VERTEX_SPANS = {"VTX_POS": 3, "VTX_NORMAL": 3, "VTX_UV": 2}
+TRI_SPANS = {"TRI_V0": 3, "TRI_EDGE1": 3, "TRI_EDGE2": 3, "TRI_CDF": 1}
 
 
 @pytest.mark.parametrize("spans, width", [(MATERIAL_SPANS, L.MATERIAL_WIDTH),
                                           (LIGHT_SPANS, L.LIGHT_WIDTH),
-                                          (VERTEX_SPANS, L.VERTEX_WIDTH)])
+                                          (VERTEX_SPANS, L.VERTEX_WIDTH),
+                                          (TRI_SPANS, L.TRI_WIDTH)])
 def test_columns_tile_the_row(spans, width):
     prefix = next(iter(spans)).split("_")[0] + "_"
     declared = {k for k in vars(L) if k.startswith(prefix) and not k.endswith("WIDTH")}
-    kinds = {"LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT"}
+    kinds = {"LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT", "LIGHT_MESH",
+             "LIGHT_ENV"}
     assert declared - kinds == set(spans)
     cols = sorted(c for k, w in spans.items() for c in range(getattr(L, k), getattr(L, k) + w))
     assert cols == list(range(width))

@@ -1,13 +1,15 @@
 """The path integrator: unidirectional path tracing with next-event estimation and BSDF
 sampling combined by the power heuristic, as pbrt-v4's PathIntegrator.
 
-At each bounce, rays that end on an area light add its radiance (weighted against
-next-event estimation, unweighted after a delta lobe or from the camera), rays that end
-on a surface add its emission (unweighted: emissive surfaces are found by BSDF sampling
-only), rays that miss add the sky (unweighted: it is not sampled by next-event
-estimation). Then each surface hit samples one light, chosen by power, with a shadow ray
-(opaque occlusion: glass blocks it, caustics come from BSDF sampling) and continues by
-sampling its BSDF (`bsdf_kernels`), with Russian roulette from bounce ROULETTE_DEPTH.
+At each bounce, rays that end on a light add its radiance, weighted against next-event
+estimation (unweighted after a delta lobe or from the camera): area lights, emissive
+meshes (lights of `built.emitters`) and, for rays that leave the scene, the environment
+map. Emission of implicit and exact surfaces and the plain sky are added unweighted:
+next-event estimation does not sample them. Then each surface hit records the AOVs of
+its path's first non-delta vertex, samples one light of `light_table`, chosen by power,
+with a shadow ray (opaque occlusion: glass blocks it, caustics come from BSDF sampling)
+and continues by sampling its BSDF (`bsdf_kernels`), with Russian roulette from bounce
+ROULETTE_DEPTH.
 
 max_depth has pbrt's meaning: the number of scattering events a path may have. 0 shows
 only what the camera sees emit, 1 adds direct lighting; Mitsuba 3's max_depth is pbrt's

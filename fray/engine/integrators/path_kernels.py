@@ -8,7 +8,10 @@ Whitted integrator's point-sample average does: a sphere light of radius r has r
 I / (pi r^2) (its irradiance at distance d outside it is exactly I / d^2), a rect light
 of area A radiance I / A on both faces. Area lights are not in the accelerator: rays are
 tested against them here (`hit_lights`), so BSDF samples find them and their emission
-is weighted against next-event estimation by the power heuristic.
+is weighted against next-event estimation by the power heuristic. Emissive meshes
+(LIGHT_MESH) are in the accelerator: one light per mesh, sampled uniformly in area over
+its triangles (`_sample_mesh`), so a BSDF hit's pdf needs only its distance and normal.
+The environment map (LIGHT_ENV) is sampled by `envmap_kernels.env_sample`.
 
 Every kernel is nogil over items a..b, writes only its items' own outputs (each path
 has one ray: nothing is shared), and draws random numbers from `rng.uniform` keyed by
