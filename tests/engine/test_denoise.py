@@ -48,10 +48,10 @@ def test_cli_denoise(tmp_path):
     from fray.cli import main
 
     scene = tmp_path / "ball.py"
-    scene.write_text("import fray\nfrom fray.geometry.primitives import sphere\n\n\n"
-                     "def scene():\n    return fray.Scene(fray.look_at((0, 0, 4)), "
-                     "[fray.obj(sphere(), fray.matte())],\n"
-                     "                      lights=[fray.point_light((2, 3, 4))])\n")
+    scene.write_text("import fray\n\n\ndef scene():\n"
+                     "    ball = fray.obj(fray.shapes.sphere((0, 0, 0), 1.0), fray.matte())\n"
+                     "    return fray.Scene(fray.look_at((0, 0, 4)), [ball], "
+                     "lights=[fray.point_light((2, 3, 4))])\n")
     out = tmp_path / "ball.exr"
     assert main(["render", str(scene), "-o", str(out), "-W", "8", "-H", "6", "--quiet",
                  "--integrator", "path", "--spp", "2", "--denoise"]) == 0
