@@ -11,9 +11,9 @@ image in memory: imports, scene load, JIT / numba cache, render), the mean HDR-F
 albedo + normal guides from each renderer's own AOVs; `fray.engine.denoise.denoise`).
 
 Mitsuba renders `--mitsuba-spp` (default 16) samples; fray's samples per pixel for each
-equal-time budget come from a linear fit of its time against spp (two calibration runs,
-refitted on each timed run, up to three: the load of a shared machine drifts), the
-largest that ran within the budget (+5 %) kept. Every timed run is a fresh process with
+equal-time budget start from a linear fit of its time against spp (two calibration
+runs), then step by one sample up or down (the load of a shared machine drifts): the
+largest that ran within the budget (+5 %) is kept. Every timed run is a fresh process with
 warm caches (numba's, Dr.Jit's kernel cache): a warm-up run of each comes first, and
 each configuration runs twice, the faster counting.
 
@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -141,11 +142,15 @@ def _run(cmd, env=None, repeat=1):
     best = None
     for _ in range(repeat):
         t0 = time.time()
+        c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         r = subprocess.run(cmd, capture_output=True, text=True,
                            env={**os.environ, **(env or {}), "FRAY_BENCH_T0": repr(t0)})
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         if r.returncode:
             sys.exit(f"vs_mitsuba: {cmd[0]} failed:\n{r.stderr[-2000:]}")
         out = json.loads(r.stdout.strip().splitlines()[-1])
+        if isinstance(out, dict):  # the whole process's CPU time
+            out["cpu_s"] = c1.ru_utime - c0.ru_utime + c1.ru_stime - c0.ru_stime
         best = out if best is None else {k: min(v, out[k]) for k, v in best.items()}
     return best
 
@@ -190,22 +195,23 @@ def _spp_for(budget, calib):
     return max(1, int((budget - a) / b)) if b > 0 else s1
 
 
-def _equal_time(key, budget, calib, path, tries=3):
-    """(spp, run) of fray's largest run within `budget` seconds of `key` (render_s or
-    process_s): from the fitted spp, refitted on each run's own time (the machine's load
-    changes), keeping the best run that fits (within 5 %)."""
-    spp, best = _spp_for(budget, calib), None
+def _equal_time(key, budget, calib, path, tries=4):
+    """(spp, run) of fray's largest run within `budget` seconds (+5 %) of `key`
+    (render_s or process_s): from the fitted spp, one step up while runs fit and one
+    down while they do not (a shared machine's load drifts; each run is a best of two)."""
+    spp, best, tried = _spp_for(budget, calib), None, {}
     for _ in range(tries):
-        r = _fray(spp, 4, path.with_suffix(f".{spp}.npy"))
-        if r[key] <= 1.05 * budget and (best is None or spp > best[0]):
+        r = tried[spp] = _fray(spp, 4, path.with_suffix(f".{spp}.npy"))
+        fits = r[key] <= 1.05 * budget
+        if fits and (best is None or spp > best[0]):
             best = (spp, r)
-        calib = [calib[-1], (spp, r[key])] if spp != calib[-1][0] else calib
-        nxt = _spp_for(budget, calib)
-        if nxt == spp or (best is not None and nxt <= best[0]):
+        nxt = spp + 1 if fits else spp - 1
+        if nxt < 1 or nxt in tried:
             break
         spp = nxt
-    if best is None:  # even the smallest try ran over: report it as it is
-        best = (spp, r)
+    if best is None:  # even one sample ran over: report the smallest try as it is
+        spp = min(tried)
+        best = (spp, tried[spp])
     path.with_suffix(f".{best[0]}.npy").replace(path)
     return best
 
@@ -229,7 +235,6 @@ def main(argv=None):
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     ref_path = out / f"ref_{a.ref_spp}.npy"
-    cpu0 = os.times()
     if not ref_path.exists():
         print(f"reference: Mitsuba {a.ref_spp} spp ...", flush=True)
         r = _mitsuba(a.ref_spp, 1000, ref_path, repeat=1)
@@ -257,23 +262,22 @@ def main(argv=None):
             f = out / f"eval_{len(files)}.npy"
             np.save(f, img.astype(np.float32))
             files.append(f)
-            rows.append([name, spp, r["render_s"], r["process_s"], kind, rel_mse(ref, img),
-                         oidn_s if kind == "oidn" else 0.0])
+            rows.append([name, spp, r["render_s"], r["process_s"], r["cpu_s"], kind,
+                         rel_mse(ref, img), oidn_s if kind == "oidn" else 0.0])
     flips = _run([MITSUBA_PYTHON, "-c", FLIP_SCRIPT, str(ref_path), *map(str, files)])
-    cpu1 = os.times()
     print(f"\n{W}x{H}, max_depth {MAX_DEPTH} (fray) / {MAX_DEPTH + 1} (Mitsuba), reference "
           f"Mitsuba {a.ref_spp} spp; load average {os.getloadavg()[0]:.1f}, "
-          f"{os.cpu_count()} cores, children CPU {cpu1.children_user - cpu0.children_user:.0f}"
-          f" s user + {cpu1.children_system - cpu0.children_system:.0f} s sys")
+          f"{os.cpu_count()} cores")
     print(f"mean fray - Mitsuba-ref radiance at equal render time: "
           f"{np.load(out / 'fray_render_s.npy')[..., :3].mean() - ref.mean():+.4f} "
           f"(ref mean {ref.mean():.4f})")
-    print(f"{'renderer (equal time)':26s} {'spp':>4s} {'render s':>8s} {'process s':>9s} "
-          f"{'pass':>5s} {'HDR-FLIP':>8s} {'relMSE':>8s} {'OIDN s':>6s}")
+    print(f"{'renderer (equal time)':22s} {'spp':>4s} {'render s':>8s} {'process s':>9s} "
+          f"{'CPU s':>6s} {'pass':>5s} {'HDR-FLIP':>8s} {'relMSE':>8s} {'OIDN s':>6s}")
     for row, fl in zip(rows, flips, strict=True):
-        name, spp, rs, ps, kind, rm, ds = row
-        print(f"{name:26s} {spp:4d} {rs:8.2f} {ps:9.2f} {kind:>5s} {fl:8.4f} {rm:8.4f} "
-              f"{ds:6.2f}")
+        name, spp, rs, ps, cs, kind, rm, ds = row
+        print(f"{name:22s} {spp:4d} {rs:8.2f} {ps:9.2f} {cs:6.2f} {kind:>5s} {fl:8.4f} "
+              f"{rm:8.4f} {ds:6.2f}")
+    print("(render/process s: wall, the fastest of two runs; CPU s: the process's user + sys)")
     return 0
 
 
