@@ -32,6 +32,7 @@ from ..layout import (
     LIGHT_MESH,
     LIGHT_RECT,
     LIGHT_RGB,
+    TRI_WIDTH,
 )
 from ..tracer import closest_hit
 from .path_kernels import (
@@ -105,7 +106,7 @@ def _emitter_tables(built, n_lights):
     """(emitter_of as rows of the light table, triangles, env tables, env light row)."""
     n_obj = len(built.materials)
     if built.emitter_of is None:
-        return np.full(max(n_obj, 1), -1, np.int64), np.zeros((0, 10)), NO_ENV, -1
+        return np.full(max(n_obj, 1), -1, np.int64), np.zeros((0, TRI_WIDTH)), NO_ENV, -1
     of = np.where(built.emitter_of >= 0, built.emitter_of + len(built.lights), -1)
     env = built.environment
     return (np.append(of, -1).astype(np.int64), built.emitter_tris,
