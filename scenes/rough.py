@@ -1,7 +1,7 @@
-"""Rough metal and glass for the path integrator (`fray render rough --integrator path`):
+"""Rough metal and glass for the path integrator (the scene's default; `fray render rough`):
 gold balls in front and glass balls behind, roughness 0, 0.15, 0.3, 0.5, 0.8 from left
 to right (GGX, alpha = roughness^2), on a checker floor under a square light and a sky.
-The Whitted integrator ignores roughness and shows them all polished."""
+`--integrator whitted` ignores roughness and shows them all polished."""
 
 import fray
 from fray.geometry.primitives import plane, sphere
@@ -28,4 +28,5 @@ def scene():
         lights=[fray.rect_light((-1.5, 4.0, 1.0), (3.0, 0, 0), (0, 0, 2.0), intensity=14.0)],
         background=fray.Sky((0.55, 0.6, 0.7), (0.15, 0.2, 0.35)),
         max_depth=8,
+        integrator="path",  # roughness is the path integrator's: `fray render rough`
     )

@@ -103,7 +103,7 @@ def _job(args, path, threads):
 
     return make_job(path, parse_sets(args.sets), width=args.width, height=args.height,
                     spp=args.spp, seed=args.seed, integrator=args.integrator, aa=args.aa,
-                    aa_depth=args.aa_depth, half=args.half,
+                    aa_depth=args.aa_depth, half=args.half, denoise=args.denoise,
                     fps=getattr(args, "fps", 24.0), threads=threads)
 
 
@@ -252,6 +252,10 @@ def render_tiled(args, load):
         return _report_interrupt(received, f"after {mosaic.tiles} of {len(grid)} tiles; "
                                  f"partial image written to {partial}")
     img = mosaic.image(len(grid))
+    if args.denoise:  # the whole image at once: OIDN per tile would leave seams
+        from ..engine.denoise import denoise_image
+
+        img = denoise_image(img)
     try:
         written = save_final(img, out, args.half, args.exposure, late)
     except OutputError as e:

@@ -27,6 +27,8 @@ def _mesh_parser(sub, debug):
     size.add_argument("--depth", type=positive(int), help="octree depth (default 7)")
     size.add_argument("--resolution", type=positive(int),
                       help="leaf cells along the box's longest side (rounded up to 2^depth)")
+    # the names of polygonize.METHODS (a test keeps them in step; importing it here
+    # would load the polygonizer's kernels for every fray command)
     m.add_argument("--method", choices=("tetra", "cubes", "dual"), default="tetra",
                    help="polygonizer: the paper's marching tetrahedra (default), marching "
                    "cubes (fastest, a third of the triangles) or dual contouring (keeps sharp "

@@ -24,8 +24,8 @@ def _preview_parser(sub, debug):
     p.add_argument("--spp", type=positive(int), default=4,
                    help="samples per pixel of the final pass (default 4)")
     p.add_argument("--seed", type=seed, default=0)
-    p.add_argument("--integrator", choices=_integrators(), default="whitted",
-                   help="how radiance is computed (default: whitted)")
+    p.add_argument("--integrator", choices=_integrators(), default=None,
+                   help="how radiance is computed (default: the scene's, else whitted)")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="a parameter of the scene's scene() (repeatable)")
     p.add_argument("--tev", nargs="?", const=DEFAULT, default=None, metavar="HOST:PORT",

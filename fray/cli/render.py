@@ -38,8 +38,8 @@ def add_parsers(sub, debug):
                    help="refinement levels of --aa (level L adds 4**L samples; default 2)")
     r.add_argument("--seed", type=seed, default=0)
     r.add_argument("--threads", type=positive(int), default=None)
-    r.add_argument("--integrator", choices=_integrators(), default="whitted",
-                   help="how radiance is computed (default: whitted)")
+    r.add_argument("--integrator", choices=_integrators(), default=None,
+                   help="how radiance is computed (default: the scene's, else whitted)")
     r.add_argument("--denoise", action="store_true",
                    help="denoise the beauty with Open Image Denoise (the noisy one is kept "
                         "as the EXR layer noisy)")

@@ -38,10 +38,11 @@ class Job:
     height: int
     spp: int = 1
     seed: int = 0
-    integrator: str = "whitted"
+    integrator: str | None = None  # None: the scene's own
     aa: float | None = None
     aa_depth: int = 2
     half: bool = False
+    denoise: bool = False  # frames only: a still's tiles are denoised once assembled
     fps: float = 24.0
     threads: int | None = 1  # a worker's thread is one core; None: all (not in pixels)
     token: str = field(default="", compare=False)  # short hash of all the above
@@ -50,7 +51,7 @@ class Job:
         if not self.token:
             text = json.dumps([self.digest, self.params, self.width, self.height, self.spp,
                                self.seed, self.integrator, self.aa, self.aa_depth, self.half,
-                               self.fps])
+                               self.fps, self.denoise])
             object.__setattr__(self, "token", hashlib.sha256(text.encode()).hexdigest()[:8])
 
 
@@ -141,6 +142,10 @@ def render_frame(job: Job, frame: int, out: str) -> dict:
     a small summary (the pixels stay on the shared disk, not in the scheduler)."""
     t = frame / job.fps
     img = _render(job, t=t, frame=frame)
+    if job.denoise:
+        from ..engine.denoise import denoise_image
+
+        img = denoise_image(img)
     img.metadata.update(frame=frame, t=t)
     img.save(out, half=job.half, preview=False)
     st = img.stats

@@ -95,7 +95,7 @@ def render_band(band: Band, integrator, width, height, grid=0):
 
 
 def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=None,
-           bands=None, scene_path=None, integrator="whitted", aa=None, aa_depth=2,
+           bands=None, scene_path=None, integrator=None, aa=None, aa_depth=2,
            region=None, built=None, denoise=False) -> Image:
     """Render `scene`; returns an `Image` (beauty, alpha, depth/normal/albedo/object_id).
 
@@ -118,6 +118,7 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
 
     def image_pixels(local):
         return (wy0 + local // tw) * width + wx0 + local % tw
+    integrator = scene.integrator if integrator is None else integrator
     shade = get_integrator(integrator)
     start = time.perf_counter()
     if threads is not None:

@@ -70,11 +70,18 @@ def render_passes(scene, width: int, height: int, spp: int = 1, *,
             if cancel.is_set():
                 raise Cancelled()
 
+    from ..engine.build import build
+
+    built = {}  # quick or not -> (scene, its build): the later passes share one build
     for p in plan(width, height, spp):
         if cancel is not None and cancel.is_set():
             raise Cancelled()
-        yield p, render(quick(scene) if p.quick else scene, p.width, p.height, spp=p.spp,
-                        progress=progress, **render_kw)
+        if p.quick not in built:
+            s = quick(scene) if p.quick else scene
+            built[p.quick] = (s, build(s, threads=render_kw.get("threads")))
+        s, b = built[p.quick]
+        yield p, render(s, p.width, p.height, spp=p.spp, progress=progress, built=b,
+                        **render_kw)
 
 
 def upscale(rgb: np.ndarray, width: int, height: int) -> np.ndarray:

@@ -57,7 +57,7 @@ class Preview:
     last frame and error (sent to a page that connects later)."""
 
     def __init__(self, source: SceneSource, width=640, height=480, spp=4, sets=None,
-                 seed=0, integrator="whitted", tev=None, quality=90):
+                 seed=0, integrator=None, tev=None, quality=90):
         self.source = source
         self.width, self.height, self.spp = width, height, spp
         self.seed, self.integrator, self.quality = seed, integrator, quality

@@ -38,6 +38,7 @@ class Scene:
     background: Sky | Environment = field(default_factory=Sky)
     ambient: tuple = (0.1, 0.1, 0.1)
     max_depth: int = 5
+    integrator: str = "whitted"  # what `fray render` uses when not told (--integrator)
 
     def __post_init__(self):
         if not isinstance(self.camera, Camera):
@@ -62,3 +63,6 @@ class Scene:
             raise TypeError(f"max_depth must be a whole number, got {self.max_depth!r}")
         if not 0 <= self.max_depth <= 64:
             raise ValueError(f"max_depth must be in 0..64, got {self.max_depth}")
+        if not isinstance(self.integrator, str):
+            raise TypeError(f"Scene integrator must be a name such as 'path', "
+                            f"got {type(self.integrator).__name__}")

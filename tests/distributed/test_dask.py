@@ -157,8 +157,8 @@ def test_ctrl_c_cancels_what_is_pending_and_keeps_what_is_done(client, tmp_path)
         run_all(client, futures, interrupt, timeout=TIMEOUT, quiet=True)
     # every frame is finished or cancelled, none left running; with 2 workers and 24
     # frames some were still pending (how many depends on the machine's load)
-    assert all(f.status in ("finished", "cancelled") for f in futures)
-    assert any(f.cancelled() for f in futures)
+    status = [f.status for f in futures]
+    assert set(status) <= {"finished", "cancelled"} and "cancelled" in status, status
     kept = [f.result(TIMEOUT)["frame"] for f in futures if f.status == "finished"]
     assert kept  # the frame that came in before the Ctrl-C, at least
     for n in kept:  # written whole, with the single-process pixels

@@ -375,6 +375,19 @@ def test_integrator_is_recorded_and_whitted_is_the_default():
     assert default.beauty.tobytes() == named.beauty.tobytes()
 
 
+def test_a_scene_picks_its_default_integrator_and_the_caller_overrides_it():
+    import dataclasses
+
+    scene = dataclasses.replace(_small_scene(), integrator="path")
+    own = fray.render(scene, 16, 12, spp=2)
+    named = fray.render(_small_scene(), 16, 12, spp=2, integrator="path")
+    assert own.metadata["integrator"] == "path"
+    assert own.beauty.tobytes() == named.beauty.tobytes()
+    assert fray.render(scene, 16, 12, integrator="whitted").metadata["integrator"] == "whitted"
+    with pytest.raises(TypeError, match="integrator must be a name"):
+        fray.Scene(camera=scene.camera, integrator=1)
+
+
 def test_driver_runs_any_registered_integrator(monkeypatch):
     """A new integrator is a function in the registry; the driver gives it the camera rays
     and their first hits, and fills the AOVs itself."""

@@ -66,3 +66,12 @@ def test_no_surface_writes_an_empty_mesh_with_a_warning(tmp_path, capsys):
     # without a box, interval arithmetic proves the field empty first: a clear error
     assert main(["mesh", str(mod), "-o", str(out), "--quiet", "--set", "bounded=False"]) == 2
     assert "empty" in capsys.readouterr().err
+
+
+def test_the_method_choices_are_the_polygonizer_methods():
+    from fray.cli import _parser
+    from fray.polygonize import METHODS
+
+    sub = next(a for a in _parser()._actions if a.dest == "command")
+    method = next(a for a in sub.choices["mesh"]._actions if a.dest == "method")
+    assert tuple(method.choices) == METHODS
