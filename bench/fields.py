@@ -66,7 +66,10 @@ def _pov_file(name, out):
 
 
 def _has_aa(tree):
-    return "--aa" in (Path(tree) / "fray/cli.py").read_text()
+    """Whether a checkout's CLI has --aa (fray/cli.py before the CLI became a package)."""
+    cli = Path(tree) / "fray/cli"
+    files = sorted(cli.glob("*.py")) if cli.is_dir() else [Path(tree) / "fray/cli.py"]
+    return any("--aa" in f.read_text() for f in files)
 
 
 def commands(out, after, before):

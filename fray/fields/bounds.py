@@ -5,20 +5,28 @@ of F over cells prove cells empty (lower bound > 0) or full (upper bound < 0);
 an octree refines only the cells that may hold the boundary where they could
 still widen the box, so it reaches 1/256 of the solid's size with a few
 batched calls of the numba interval interpreter (milliseconds for a torus).
-A field whose solid reaches the search cube's faces gets a clear error.
+Where the octree's uniform cells stay too loose at the search cube's faces (a twist:
+cos(p y) over a tall cell is [-1, 1]), branch and bound on single boxes finds a smaller
+cube first: each face's outermost boxes are halved along the axis where F varies most
+(largest width times gradient bound, from the gradient tape), so a twist's tall boxes
+are cut in y until the rotation is known well enough to exclude them.  A field whose
+solid reaches the search cube's faces gets a clear error.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from fray.expr import Expr, compile_tape, trace_vector
+from fray.expr import Expr, compile_tape, gradient, trace_vector
 from fray.expr.kernels import eval_intervals, eval_points
 
 __all__ = ["UnboundedFieldError", "EmptyFieldError", "derive_bounds", "image_bounds"]
 
 _GRID = 16  # cells along the longest side of each round's first level
 _RESOLUTION = 1.0 / 256  # stop refining at cells this small relative to the box
+_BB_DEPTH = 18  # branch and bound: boxes stop at 2**-18 of the search cube (0.008 of 2000)
+_BB_PER_FACE = 32  # outermost boxes halved per face and step
+_BB_STEPS = 600
 
 
 class UnboundedFieldError(ValueError):
@@ -115,6 +123,75 @@ def _octree(tape, lo, hi, max_cells, check_faces):
         idx, h, n = _children(idx, b), h / b, n * b
 
 
+def _branch_and_bound(tape, gtape, lo, hi, max_boxes):
+    """A box inside [lo, hi] holding every point where F may be <= 0, or None if boxes that
+    may hold solid stay at a face of [lo, hi] down to the finest size (the solid may reach
+    beyond) or the box count passes `max_boxes`.
+
+    Keeps boxes that may hold solid (interval lower bound <= 0); each step takes, per face,
+    the `_BB_PER_FACE` boxes reaching furthest out (the smallest first, so one face box is
+    followed to the finest size) and halves each along the axis of the largest smear
+    (width times the bound on |dF/dx_a|, Kearfott's rule), among axes still wider than
+    the finest size.  A face is settled when its outermost box cannot be split."""
+    tol = (hi - lo) * 2.0**-_BB_DEPTH
+    blo, bhi = lo[None, :].copy(), hi[None, :].copy()
+    for _ in range(_BB_STEPS):
+        w = bhi - blo
+        splittable = np.any(w > tol, axis=1)
+        vol = np.prod(w / (hi - lo), axis=1)
+        pick = []
+        for a in range(3):
+            for key in (bhi[:, a], -blo[:, a]):
+                top = np.flatnonzero(key == key.max())  # the boxes on this face
+                if len(top) > _BB_PER_FACE:
+                    top = top[np.argpartition(vol[top], _BB_PER_FACE)[:_BB_PER_FACE]]
+                top = top[np.argsort(vol[top], kind="stable")]
+                if not splittable[top[0]]:
+                    continue  # this face is settled: its smallest box is final
+                pick.append(top[splittable[top]])
+        if not pick:
+            break
+        pick = np.unique(np.concatenate(pick))
+        plo, phi = blo[pick], bhi[pick]
+        pw = phi - plo
+        glo, ghi = eval_intervals(gtape, plo.T, phi.T)
+        with np.errstate(invalid="ignore"):
+            smear = np.maximum(np.abs(glo), np.abs(ghi)).T * pw
+            # where the bound is infinite or undefined (sqrt near 0), the slope at the
+            # centre; where there is none at all, the widest axis
+            wild = ~np.all(np.isfinite(smear), axis=1)
+            if np.any(wild):
+                gc = eval_points(gtape, (0.5 * (plo[wild] + phi[wild])).T).T
+                smear[wild] = np.abs(gc) * pw[wild]
+        smear[~np.isfinite(smear)] = 0.0
+        smear[pw <= tol] = -1.0
+        flat = np.all(smear <= 0.0, axis=1)
+        smear[flat] = np.where(pw[flat] > tol, pw[flat] / (hi - lo), -1.0)
+        axis = np.argmax(smear, axis=1)
+        rows = np.arange(len(pick))
+        mid = 0.5 * (plo[rows, axis] + phi[rows, axis])
+        clo = np.concatenate([plo, plo])
+        chi = np.concatenate([phi, phi])
+        chi[rows, axis] = mid
+        clo[len(pick) + rows, axis] = mid
+        flo, _ = eval_intervals(tape, clo.T, chi.T)
+        keep = flo[0] <= 0.0  # NaN (undefined everywhere) counts as outside
+        rest = np.ones(len(blo), dtype=bool)
+        rest[pick] = False
+        blo = np.concatenate([blo[rest], clo[keep]])
+        bhi = np.concatenate([bhi[rest], chi[keep]])
+        if len(blo) == 0:
+            return np.full(3, np.inf), np.full(3, -np.inf)  # proven empty
+        if len(blo) > max_boxes:
+            return None
+    else:
+        return None  # not settled in _BB_STEPS steps
+    out_lo, out_hi = blo.min(axis=0), bhi.max(axis=0)
+    if np.any(out_lo <= lo + tol) or np.any(out_hi >= hi - tol):
+        return None
+    return out_lo, out_hi
+
+
 def derive_bounds(field, start=(-1e3, 1e3), name=None, max_cells=100_000, max_rounds=6):
     """Bounding box ((x0, y0, z0), (x1, y1, z1)) of the solid {F <= 0}, by interval arithmetic.
 
@@ -130,12 +207,21 @@ def derive_bounds(field, start=(-1e3, 1e3), name=None, max_cells=100_000, max_ro
     tape = compile_tape([expr])
     slo, shi = _start_box(start)
     lo, hi = slo, shi
-    for rnd in range(max_rounds):
-        res = _octree(tape, lo, hi, max_cells, rnd == 0)
-        if res is not None and rnd == 0:  # the box of cells that may hold solid
+    check, rnd = True, 0  # the first octree checks the start cube's faces
+    while rnd < max_rounds:
+        res = _octree(tape, lo, hi, max_cells, check)
+        if res is not None and check:  # the box of cells that may hold solid
             tol = 1e-9 * (shi - slo)
             if np.any(res[0] <= slo + tol) or np.any(res[1] >= shi - tol):
                 res = None
+        if res is None and check:  # too loose at the faces: branch and bound, once
+            check = False
+            box = _branch_and_bound(tape, compile_tape(gradient(expr)), slo, shi, max_cells)
+            if box is not None:
+                lo, hi = box
+                if np.all(hi >= lo):
+                    continue
+                res = (lo, hi, False)  # proven empty: reported below
         if res is None:
             raise UnboundedFieldError(
                 f"cannot derive a bound for field {name}: its solid {{F <= 0}} reaches the "
@@ -149,6 +235,7 @@ def derive_bounds(field, start=(-1e3, 1e3), name=None, max_cells=100_000, max_ro
                 f"[{slo.tolist()}, {shi.tolist()}]")
         shrunk = np.any((hi - lo) - (new_hi - new_lo) > 0.05 * (new_hi - new_lo).max())
         lo, hi = new_lo, new_hi
+        check, rnd = False, rnd + 1
         if not (capped and shrunk):
             break
     pad = 1e-3 * (hi - lo).max() + 1e-12 * (1.0 + np.abs(np.concatenate([lo, hi])).max())
