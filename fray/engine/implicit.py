@@ -81,16 +81,27 @@ class ImplicitSurface:
         sel = np.nonzero(t1 > t0)[0]
         if len(sel) == 0:
             return t_hit
-        o = np.ascontiguousarray(origins[sel])
-        d = np.ascontiguousarray(dirs[sel])
-        th, status, flags = march(self.value_tape, self.grad_tape, self.continuous, o, d,
-                                  np.ascontiguousarray(t0[sel]),
-                                  np.ascontiguousarray(t1[sel]),
-                                  self.eps, 0 if any_hit else self.REFINE, self.MAX_STEPS)
-        t_hit[sel] = th
-        if stats is not None:
-            stats.add(self.name, len(sel), int(np.count_nonzero(status == STATUS_LIMIT)),
-                      int(np.count_nonzero(flags & FLAG_NAN)))
+        # the mean-value form pays off for rays that may start on a surface (shadow rays,
+        # and rays whose origin is inside the box); rays entering the box from outside
+        # (camera rays) reach the surface head on, where it costs more than it saves
+        # (render CPU, 640x480: screw -13%, blend -17%, field150 -24% without it there)
+        starts_inside = t0[sel] <= tmin[sel]
+        for use_mvf, part in ((True, sel[starts_inside | any_hit]),
+                              (False, sel[~starts_inside & (not any_hit)])):
+            if len(part) == 0:
+                continue
+            th, status, flags = march(self.value_tape, self.grad_tape,
+                                      use_mvf and self.continuous,
+                                      np.ascontiguousarray(origins[part]),
+                                      np.ascontiguousarray(dirs[part]),
+                                      np.ascontiguousarray(t0[part]),
+                                      np.ascontiguousarray(t1[part]),
+                                      self.eps, 0 if any_hit else self.REFINE, self.MAX_STEPS)
+            t_hit[part] = th
+            if stats is not None:
+                stats.add(self.name, len(part),
+                          int(np.count_nonzero(status == STATUS_LIMIT)),
+                          int(np.count_nonzero(flags & FLAG_NAN)))
         return t_hit
 
     def spawn_offsets(self, points, normals, tries=6):

@@ -42,6 +42,9 @@ FLAG_NAN = 1
 # pieces shorter than this fraction of the ray's span try the mean-value form; on longer
 # ones the gradient's enclosure is too wide to help and only costs time
 MVF_FRACTION = 1.0 / 64.0
+# rays tested together, one enclosure over the union of their pieces' boxes, before
+# each ray's own (neighbouring rays of a chunk are neighbouring pixels)
+GROUP = 16
 
 # The marcher's state, per chunk.  "Lane" r is ray s + r of the chunk starting at s;
 # "slot" j is a position in the list being processed (slot j of the active list holds
@@ -168,6 +171,53 @@ def _piece_boxes(rays, s, nact, lanes, work, active):
             pb = origins[g, a] + tb * dirs[g, a]
             box_lo[a, j] = min(pa, pb)
             box_hi[a, j] = max(pa, pb)
+
+
+@_step
+def _group_boxes(nact, work, glo, ghi):
+    """Box q (of the returned count) = the union of the boxes of slots GROUP q ..
+    GROUP (q + 1) - 1."""
+    box_lo, box_hi = work.box_lo, work.box_hi
+    ngr = (nact + GROUP - 1) // GROUP
+    for q in range(ngr):
+        j0 = q * GROUP
+        j1 = min(j0 + GROUP, nact)
+        for a in range(3):
+            bl = box_lo[a, j0]
+            bh = box_hi[a, j0]
+            for j in range(j0 + 1, j1):
+                bl = min(bl, box_lo[a, j])
+                bh = max(bh, box_hi[a, j])
+            glo[a, q] = bl
+            ghi[a, q] = bh
+    return ngr
+
+
+@_step
+def _group_accept(rays, res, s, nact, lanes, work, active, rest):
+    """Given F's enclosures over the group boxes (f_lo, f_hi rows 0..): every ray of a
+    group proven free accepts its piece, as `_triage` would (each piece's own enclosure
+    lies inside the group's: interval arithmetic is inclusion-monotone, so the same
+    side); the other rays go to `rest`, in order.  Returns their number.  (A ray whose
+    own box is undefined everywhere inside a free group is not flagged NaN.)"""
+    t1 = rays.t1
+    t_hit, status, flags = res
+    t, h, t_end, mvf_len, side = lanes
+    f_lo, f_hi = work.f_lo, work.f_hi
+    nrest = 0
+    for q in range((nact + GROUP - 1) // GROUP):
+        fl = f_lo[q]
+        fh = f_hi[q]
+        free = fl == fl and (fl > 0.0 or fh < 0.0)
+        for j in range(q * GROUP, min(q * GROUP + GROUP, nact)):
+            r = active[j]
+            if free:
+                _accept(t, t_end, h, side, t1, t_hit, status, r, s + r,
+                        -1 if fh < 0.0 else 1, 2.0)
+            else:
+                rest[nrest] = r
+                nrest += 1
+    return nrest
 
 
 @_step
@@ -445,6 +495,8 @@ def _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, m):
     cand = np.empty(CHUNK, dtype=np.int64)
     lists = Lists(active, np.empty(CHUNK, dtype=np.int64), np.empty(CHUNK, dtype=np.int64),
                   cand)
+    rest = np.empty(CHUNK, dtype=np.int64)  # active lanes left by the group test
+    rest_lists = Lists(rest, lists.mvf, lists.undecided, cand)
     nact = _start_chunk(rays, res, s, m, lanes, active)
     steps = 0
     while nact > 0:
@@ -454,14 +506,24 @@ def _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, m):
                 status[s + active[j]] = STATUS_LIMIT
             break
         _piece_boxes(rays, s, nact, lanes, work, active)
-        run_intervals(code, consts, lo, hi, box_lo, box_hi, nact)
-        nmvf, nund = _triage(use_mvf, rays, res, s, nact, lanes, work, lists)
+        # one enclosure per GROUP rays first; only the rays of undecided groups go on
+        ngr = _group_boxes(nact, work, mvf_lo, mvf_hi)
+        run_intervals(code, consts, lo, hi, mvf_lo, mvf_hi, ngr)
+        nrest = _group_accept(rays, res, s, nact, lanes, work, active, rest)
+        if nrest > 0:
+            if nrest < nact:  # slots moved: the rest's boxes again
+                _piece_boxes(rays, s, nrest, lanes, work, rest)
+            run_intervals(code, consts, lo, hi, box_lo, box_hi, nrest)
+            nmvf, nund = _triage(use_mvf, rays, res, s, nrest, lanes, work, rest_lists)
+        else:
+            nmvf, nund = 0, 0
         if use_mvf and nmvf > 0:
-            _midpoints(rays, s, nmvf, lanes, work, lists)
+            _midpoints(rays, s, nmvf, lanes, work, rest_lists)
             run_intervals(gcode, gconsts, glo, ghi, mvf_lo, mvf_hi, nmvf)
             run_points(code, consts, regs, pts, nmvf)
-            nund = _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work, lists)
-        ncand = _halve_or_pick(eps, nund, lanes, lists)
+            nund = _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work,
+                                    rest_lists)
+        ncand = _halve_or_pick(eps, nund, lanes, rest_lists)
         if ncand > 0:
             _points_at(rays, s, lanes.t, cand, ncand, pts)
             run_points(code, consts, regs, pts, ncand)

@@ -320,6 +320,16 @@ def _interval_op(op, ci, lo, hi, a, b, c, k):
 
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _op_lanes(op, ci, lo, hi, a, b, c, d, n):
+    """`_interval_op` over lanes 0..n-1 into register d.  Called with a constant `op`,
+    the op's branch is chosen once per instruction instead of once per lane."""
+    for k in range(n):
+        rl, rh = _interval_op(op, ci, lo, hi, a, b, c, k)
+        lo[d, k] = rl
+        hi[d, k] = rh
+
+
 @numba.njit(cache=True, error_model="numpy")
 def run_intervals(code, consts, lo, hi, inlo, inhi, n):
     """Evaluate enclosures of the tape over `n` boxes `[inlo[:, k], inhi[:, k]]`."""
@@ -360,11 +370,19 @@ def run_intervals(code, consts, lo, hi, inlo, inhi, n):
                 rl = -hi[a, k]
                 hi[d, k] = -lo[a, k]
                 lo[d, k] = rl
+        elif op == ADD:  # the most common ops, each with its own loop
+            _op_lanes(ADD, consts[i], lo, hi, a, b, c, d, n)
+        elif op == SUB:
+            _op_lanes(SUB, consts[i], lo, hi, a, b, c, d, n)
+        elif op == MAX:
+            _op_lanes(MAX, consts[i], lo, hi, a, b, c, d, n)
+        elif op == MIN:
+            _op_lanes(MIN, consts[i], lo, hi, a, b, c, d, n)
+        elif op == ABS:
+            _op_lanes(ABS, consts[i], lo, hi, a, b, c, d, n)
+        elif op == SELECT:
+            _op_lanes(SELECT, consts[i], lo, hi, a, b, c, d, n)
         else:
-            ci = consts[i]
-            for k in range(n):
-                rl, rh = _interval_op(op, ci, lo, hi, a, b, c, k)
-                lo[d, k] = rl
-                hi[d, k] = rh
+            _op_lanes(op, consts[i], lo, hi, a, b, c, d, n)
 
 
