@@ -12,7 +12,9 @@ processes falls on all of them alike. Rows:
 - with `--before DIR`, the same fray rows from another checkout (e.g. the main branch;
   its `--aa` rows are skipped where it has no --aa), as after/before ratios;
 - with `--cold`, the first render after a fresh install (showcase 64x48, empty numba
-  cache), once: minutes on a loaded machine.
+  cache), once: minutes on a loaded machine;
+- with `--render-only`, instead: the CPU seconds of `fray.render` alone (no start-up),
+  in one warm process per checkout and scene, median of `--runs` renders, alternated.
 
 Run: `.venv/bin/python bench/fields.py [--before /work/main] [--runs 5] [--cold]`.
 """
@@ -101,13 +103,54 @@ def commands(out, after, before):
     return rows
 
 
+_RENDER_ONLY = """
+import statistics, sys, time
+sys.path.insert(0, sys.argv[1])
+from fray.engine.renderer import render
+from fray.scene.loader import load_scene
+scene = load_scene(sys.argv[2])[0]
+aa = float(sys.argv[4]) if sys.argv[4] != "-" else None
+render(scene, 64, 48, aa=aa)
+cpu = []
+for _ in range(int(sys.argv[3])):
+    t = time.process_time()
+    render(scene, 640, 480, aa=aa)
+    cpu.append(time.process_time() - t)
+print(statistics.median(cpu))
+"""
+
+
+def render_only(after, before, runs):
+    """Median CPU of fray.render alone, per scene and checkout (the trace, no start-up)."""
+    trees = {"fray": after} | ({"before": before} if before else {})
+    rows = [("screw", "-"), ("blend", "-"), (str(ROOT / "bench/scenes/field150.py"), "-"),
+            ("screw", "0.3"), ("blend", "0.3")]
+    print(f"render-only CPU s, median of {runs} renders in one warm process, 640x480")
+    for scene, aa in rows:
+        med = {}
+        for col, tree in trees.items():
+            if aa != "-" and not _has_aa(tree):
+                continue
+            env = {**os.environ, "NUMBA_CACHE_DIR": f"/tmp/numba-bench-{col}"}
+            r = subprocess.run([sys.executable, "-c", _RENDER_ONLY, str(tree), scene, str(runs),
+                                aa], capture_output=True, text=True, env=env, check=True)
+            med[col] = float(r.stdout.split()[-1])
+        ratio = f"  fray/before {med['fray'] / med['before']:.2f}" if len(med) == 2 else ""
+        cells = "  ".join(f"{c} {v:.3f}" for c, v in med.items())
+        print(f"{Path(scene).stem:9s}{' aa ' + aa if aa != '-' else '':8s}{cells}{ratio}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", help="another checkout to compare with")
     ap.add_argument("--after", default=str(ROOT), help="the checkout measured (default: this)")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--cold", action="store_true", help="also time a first run")
+    ap.add_argument("--render-only", action="store_true",
+                    help="only the render's own CPU, in-process (no start-up)")
     args = ap.parse_args()
+    if args.render_only:
+        return render_only(args.after, args.before, args.runs)
     out = Path(tempfile.mkdtemp())
     rows = commands(out, args.after, args.before)
     times = {(r, c): [] for r, cols in rows.items() for c in cols}
