@@ -9,6 +9,7 @@ Their dashboard is off: nothing listens that is not encrypted and authenticated.
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 from contextlib import contextmanager
@@ -150,10 +151,17 @@ def connect_from_args(args):
 
     sec = check_arguments(args)
     where = args.dask or f"a local cluster of {args.workers} workers"
+    failure = None
     try:
         client, cluster = open_client(args.dask, args.workers, sec)
     except (OSError, TimeoutError, ValueError, TypeError) as e:
-        raise CliError(f"cannot reach {where}: {type(e).__name__}: {e}") from e
+        failure = f"cannot reach {where}: {type(e).__name__}: {e}"
+    if failure is not None:
+        # The failed Client is cyclic garbage whose __del__ stops its loop runner; left to
+        # a later collection, inside another Client's start, it deadlocks that start
+        # (seen in the tests): collect it now, and keep no traceback that holds it.
+        gc.collect()
+        raise CliError(failure)
     try:
         yield client
     finally:

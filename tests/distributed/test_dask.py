@@ -1,6 +1,7 @@
 """fray on a real LocalCluster (worker processes, TLS): the same pixels as one process,
 through lost workers; no entry without the certificate; a scene's error in one line."""
 
+import gc
 import re
 import time
 
@@ -113,14 +114,19 @@ def test_client_without_the_certificate_cannot_connect(cluster, capsys):
     from distributed.security import Security
 
     addr = cluster.scheduler_address
-    with pytest.raises((OSError, TimeoutError, TypeError, ValueError)):
-        distributed.Client(addr, timeout=5)  # no TLS at all
-    with pytest.raises((OSError, TimeoutError)):
-        distributed.Client(addr, security=Security.temporary(), timeout=5)  # another CA
-    # plain text: refused; under load distributed's loop runner may give up on its own
-    # start first and say so by an AssertionError (distributed/utils.py, LoopRunner)
-    with pytest.raises((OSError, TimeoutError, AssertionError)):
-        distributed.Client(addr.replace("tls://", "tcp://"), timeout=5)
+    attempts = [
+        ((OSError, TimeoutError, TypeError, ValueError), addr, {}),  # no TLS at all
+        ((OSError, TimeoutError), addr, {"security": Security.temporary()}),  # another CA
+        # plain text: refused; under load distributed's loop runner may give up on its
+        # own start first and say so by an AssertionError (distributed/utils.py)
+        ((OSError, TimeoutError, AssertionError), addr.replace("tls://", "tcp://"), {}),
+    ]
+    for errors, address, kw in attempts:
+        with pytest.raises(errors):
+            distributed.Client(address, timeout=5, **kw)
+        # A failed Client is cyclic garbage whose __del__ stops its loop runner; collected
+        # inside the next Client's start, that deadlocks (seen here): collect it now.
+        gc.collect()
     assert main(["render", str(MOVING), "-W", "8", "-H", "8", "--dask", addr]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"fray: error: cannot reach {addr}") and err.count("\n") == 1
