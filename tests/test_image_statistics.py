@@ -63,7 +63,9 @@ def _where(mask):
 def test_bundled_scene_has_no_speckles_or_holes(name):
     scene, _ = load_scene(name)
     w, h, spp = SUBPIXEL.get(name, (W, H, 1))
-    img = fray.render(scene, w, h, spp=spp, seed=0)
+    # Whitted for every scene: a path-traced sample of zero radiance (a path that ended
+    # dark) is an estimate, not a hole; the geometry's flaws show in either integrator
+    img = fray.render(scene, w, h, spp=spp, seed=0, integrator="whitted")
     dark, zero = speckles(img)
     assert not zero.any(), f"{name}: zero-radiance hits at {_where(zero)}"
     allowed = max(1, w * h // PIXELS_PER_REAL_DOT)
