@@ -90,6 +90,7 @@ from .scene.lights import (  # noqa: E402
     point_light,
     rect_light,
     sphere_light,
+    spot_light,
 )
 from .scene.materials import Material, glass, matte, metal, mirror, plastic  # noqa: E402
 from .scene.objects import Group, Object, group, implicit, obj  # noqa: E402
@@ -118,7 +119,7 @@ __all__ = [
     "Image", "Scene",
     "Sky", "environment", "Camera",
     "look_at", "Mesh", "Object", "Group", "obj", "group", "implicit",
-    "point_light", "directional_light", "sphere_light", "rect_light",
+    "point_light", "directional_light", "sphere_light", "rect_light", "spot_light",
     "Material", "matte", "plastic", "mirror", "metal", "glass",
     "Vec", "AX", "AY", "AZ", "dot", "cross", "length", "normalize", "rotate",
     "abs", "atan2", "clamp", "cos", "exp", "floor", "fract", "log", "max", "min", "mix",

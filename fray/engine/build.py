@@ -17,7 +17,7 @@ from ..expr.node import substitute
 from ..expr.trace import X, Y, Z
 from ..geometry.mesh import Mesh
 from ..scene.environment import Environment
-from ..scene.lights import DirectionalLight, PointLight, RectLight, SphereLight
+from ..scene.lights import DirectionalLight, PointLight, RectLight, SphereLight, SpotLight
 from ..scene.materials import Material
 from ..scene.objects import Implicit, Object
 from ..scene.transform import transform_box
@@ -162,6 +162,14 @@ def _light_row(li):
         row[L.LIGHT_EDGE1:L.LIGHT_EDGE1 + 3] = li.edge1
         row[L.LIGHT_EDGE2:L.LIGHT_EDGE2 + 3] = li.edge2
         row[L.LIGHT_SAMPLES] = li.samples
+    elif isinstance(li, SpotLight):
+        row[L.LIGHT_KIND] = L.LIGHT_SPOT
+        row[pos] = li.position
+        row[L.LIGHT_AXIS:L.LIGHT_AXIS + 3] = li.axis
+        row[L.LIGHT_COS_RADIUS] = li.cos_radius
+        row[L.LIGHT_COS_FALLOFF] = li.cos_falloff
+        row[L.LIGHT_TIGHTNESS] = li.tightness
+        row[L.LIGHT_SOLID_ANGLE] = li.solid_angle()
     else:
         raise TypeError(f"cannot render a {type(li).__name__} light")
     row[L.LIGHT_RGB:L.LIGHT_RGB + 3] = np.asarray(li.color) * li.intensity

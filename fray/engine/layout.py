@@ -12,8 +12,11 @@ __all__ = [
     "MAT_ROUGHNESS",
     "MATERIAL_WIDTH",
     "LIGHT_KIND", "LIGHT_POS", "LIGHT_EDGE1", "LIGHT_EDGE2", "LIGHT_RGB", "LIGHT_RADIUS",
-    "LIGHT_SAMPLES", "LIGHT_AREA", "LIGHT_FIRST", "LIGHT_COUNT", "LIGHT_WIDTH",
+    "LIGHT_SAMPLES", "LIGHT_AREA", "LIGHT_FIRST", "LIGHT_COUNT", "LIGHT_AXIS",
+    "LIGHT_COS_RADIUS", "LIGHT_COS_FALLOFF", "LIGHT_TIGHTNESS", "LIGHT_SOLID_ANGLE",
+    "LIGHT_WIDTH",
     "LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT", "LIGHT_MESH", "LIGHT_ENV",
+    "LIGHT_SPOT",
     "TRI_V0", "TRI_EDGE1", "TRI_EDGE2", "TRI_CDF", "TRI_WIDTH",
     "VTX_POS", "VTX_NORMAL", "VTX_UV", "VERTEX_WIDTH",
     "DIM_PIXEL", "DIM_INTEGRATOR", "DIM_STRIDE",
@@ -37,7 +40,7 @@ MATERIAL_WIDTH = 15
 
 # -- light table: one row per light (build.BuiltScene.lights) ----------------------------
 LIGHT_KIND = 0  # one of the LIGHT_* kinds below, as a float
-LIGHT_POS = 1  # point: position; directional: direction travelled; sphere: centre;
+LIGHT_POS = 1  # point, spot: position; directional: direction travelled; sphere: centre;
 #                rect: corner (3 columns)
 LIGHT_EDGE1 = 4  # rect: the two edges from the corner (3 columns each)
 LIGHT_EDGE2 = 7
@@ -48,7 +51,12 @@ LIGHT_SAMPLES = 14  # shadow rays per shading point: 1 for point and directional
 LIGHT_AREA = 15  # mesh: total area of its triangles
 LIGHT_FIRST = 16  # mesh: its first row in the emitter triangle table
 LIGHT_COUNT = 17  # mesh: its number of triangles
-LIGHT_WIDTH = 18
+LIGHT_AXIS = 18  # spot: unit direction it points along (3 columns)
+LIGHT_COS_RADIUS = 21  # spot: cos of the full-intensity half-angle
+LIGHT_COS_FALLOFF = 22  # spot: cos of the zero-intensity half-angle
+LIGHT_TIGHTNESS = 23  # spot: POV-Ray's exponent of cos(angle from the axis)
+LIGHT_SOLID_ANGLE = 24  # spot: its profile integrated over the sphere (power = I x this)
+LIGHT_WIDTH = 25
 
 LIGHT_POINT = 0
 LIGHT_DIRECTIONAL = 1
@@ -56,6 +64,7 @@ LIGHT_SPHERE = 2
 LIGHT_RECT = 3
 LIGHT_MESH = 4  # an emissive mesh (build.BuiltScene.emitters): the path integrator's
 LIGHT_ENV = 5  # the environment map (build.BuiltScene.emitters): the path integrator's
+LIGHT_SPOT = 6  # a point light limited to a cone (scene.lights.SpotLight)
 
 # -- emitter triangle table: one row per triangle of an emissive mesh ---------------------
 TRI_V0 = 0  # world-space corner (3 columns)

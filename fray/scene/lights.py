@@ -16,9 +16,13 @@ from .values import (
     check_vector,
 )
 
-__all__ = ["PointLight", "DirectionalLight", "SphereLight", "RectLight", "point_light",
-           "directional_light", "sphere_light", "rect_light"]
+__all__ = ["PointLight", "DirectionalLight", "SphereLight", "RectLight", "SpotLight",
+           "point_light", "directional_light", "sphere_light", "rect_light", "spot_light"]
 
+
+# The largest spot light tightness (POV-Ray's examples go to 100): cos^t of a direction in
+# the cone underflows to 0 long before this, so larger values mean nothing more.
+MAX_TIGHTNESS = 1e4
 
 # Shadow rays per shading point of an area light: each costs memory per sample (the
 # renderer holds all of a band's shadow rays at once), so an absurd count is refused here.
@@ -98,6 +102,63 @@ class RectLight:
             raise ValueError("rect light needs two non-parallel edges")
 
 
+@dataclass(frozen=True)
+class SpotLight:
+    """POV-Ray's spotlight: a point light whose intensity I in direction w, at angle theta
+    from the axis `position -> point_at`, is I cos(theta)^tightness s(cos theta), s the
+    smoothstep from 0 at cos(falloff) to 1 at cos(radius) (POV-Ray's cubic_spline, which
+    pbrt-v4's SpotLight also uses). `radius` and `falloff` are half-angles in degrees."""
+
+    position: tuple
+    point_at: tuple
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    radius: float = 30.0  # POV-Ray's defaults
+    falloff: float = 45.0
+    tightness: float = 0.0
+
+    def __post_init__(self):
+        _check_light(self, "spot light", position="position", point_at="point_at")
+        axis = np.subtract(self.point_at, self.position, dtype=np.float64)
+        if not np.linalg.norm(axis) > 0:
+            raise ValueError("spot light point_at must differ from its position")
+        check_number(self.radius, "spot light radius (degrees)", 0.0, 90.0, low_open=True)
+        check_number(self.falloff, "spot light falloff (degrees)", 0.0, 90.0, low_open=True)
+        if self.falloff < self.radius:
+            raise ValueError(f"spot light falloff ({self.falloff:g} degrees) must be at least "
+                             f"its radius ({self.radius:g} degrees)")
+        check_number(self.tightness, "spot light tightness", 0.0, MAX_TIGHTNESS)
+
+    @property
+    def axis(self) -> np.ndarray:
+        """The unit direction the spot points along."""
+        a = np.subtract(self.point_at, self.position, dtype=np.float64)
+        return a / np.linalg.norm(a)
+
+    @property
+    def cos_radius(self) -> float:
+        return float(np.cos(np.radians(self.radius)))
+
+    @property
+    def cos_falloff(self) -> float:
+        return float(np.cos(np.radians(self.falloff)))
+
+    def solid_angle(self) -> float:
+        """Integral of the profile over the sphere (steradians): power = I x this. Exact
+        2 pi (1 - (cos radius + cos falloff) / 2) at tightness 0 (pbrt-v4's SpotLight::Phi);
+        otherwise the hot spot in closed form and the smoothstep band by 16-point
+        Gauss-Legendre (a cubic times cos^tightness: smooth on the band)."""
+        ci, co, t = self.cos_radius, self.cos_falloff, self.tightness
+        hot = (1.0 - ci ** (t + 1.0)) / (t + 1.0)
+        if ci <= co:
+            return 2.0 * np.pi * hot
+        x, w = np.polynomial.legendre.leggauss(16)
+        c = co + (ci - co) * (x + 1.0) / 2.0
+        u = (c - co) / (ci - co)
+        band = (ci - co) / 2.0 * np.sum(w * c ** t * u * u * (3.0 - 2.0 * u))
+        return 2.0 * np.pi * (hot + band)
+
+
 def _point(p, what):
     return tuple(float(c) for c in check_vector(p, what, MAX_COORDINATE))
 
@@ -129,3 +190,13 @@ def rect_light(corner, edge1, edge2, color=(1, 1, 1), intensity=1.0, samples=16)
     corner, edge1, edge2 = (_point(v, "rect light corner/edge") for v in (corner, edge1, edge2))
     return RectLight(corner, edge1, edge2, _rgb(color, "light colour"), _intensity(intensity),
                      check_count(samples, "rect light samples", MAX_LIGHT_SAMPLES))
+
+
+def spot_light(position, point_at, color=(1, 1, 1), intensity=1.0, radius=30.0, falloff=45.0,
+               tightness=0.0):
+    """POV-Ray's `spotlight` with `point_at` (defaults radius 30, falloff 45, tightness 0):
+    full intensity within `radius` degrees of the axis, none beyond `falloff` degrees."""
+    return SpotLight(_point(position, "spot light position"),
+                     _point(point_at, "spot light point_at"), _rgb(color, "spot light colour"),
+                     check_number(intensity, "spot light intensity", 0.0, MAX_BRIGHTNESS),
+                     radius, falloff, tightness)

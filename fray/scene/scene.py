@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 from .camera import Camera
 from .environment import Environment
-from .lights import DirectionalLight, PointLight, RectLight, SphereLight
+from .lights import DirectionalLight, PointLight, RectLight, SphereLight, SpotLight
 from .objects import Group, Object
 from .values import check_colour
 
@@ -51,7 +51,8 @@ class Scene:
                                 f"got {type(o).__name__}")
         lights = tuple(self.lights)
         for li in lights:
-            if not isinstance(li, PointLight | DirectionalLight | SphereLight | RectLight):
+            if not isinstance(li, PointLight | DirectionalLight | SphereLight | RectLight
+                              | SpotLight):
                 raise TypeError(f"not a fray light: {type(li).__name__}")
         object.__setattr__(self, "objects", objs)
         object.__setattr__(self, "lights", lights)

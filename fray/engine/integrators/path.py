@@ -32,6 +32,8 @@ from ..layout import (
     LIGHT_MESH,
     LIGHT_RECT,
     LIGHT_RGB,
+    LIGHT_SOLID_ANGLE,
+    LIGHT_SPOT,
     TRI_WIDTH,
 )
 from ..texturing import hit_materials
@@ -62,9 +64,11 @@ def light_table(built):
 def light_power(built, lights=None):
     """Emitted power of each light of `light_table` (mean over rgb), by which next-event
     estimation picks: 4 pi I for point and sphere lights, 2 pi I for a two-sided rect
-    light, 2 pi L A for a (two-sided) emissive mesh of radiance L and area A, and for a
-    directional light E, for the environment map pi L (both over the area of the scene's
-    bounding disc, as pbrt-v4's power light sampler; for the map also 4 pi steradians)."""
+    light, 2 pi L A for a (two-sided) emissive mesh of radiance L and area A, I times its
+    profile's solid angle for a spot (2 pi I (1 - (cos radius + cos falloff) / 2) at
+    tightness 0, pbrt-v4's SpotLight::Phi), and for a directional light E, for the
+    environment map pi L (both over the area of the scene's bounding disc, as pbrt-v4's
+    power light sampler; for the map also 4 pi steradians)."""
     lights = light_table(built) if lights is None else lights
     rgb = lights[:, LIGHT_RGB:LIGHT_RGB + 3].mean(axis=1)
     kind = lights[:, LIGHT_KIND]
@@ -73,6 +77,7 @@ def light_power(built, lights=None):
     factor = np.where(kind == LIGHT_DIRECTIONAL, disc, factor)
     factor = np.where(kind == LIGHT_MESH, 2 * np.pi * lights[:, LIGHT_AREA], factor)
     factor = np.where(kind == LIGHT_ENV, 4 * np.pi * disc, factor)
+    factor = np.where(kind == LIGHT_SPOT, lights[:, LIGHT_SOLID_ANGLE], factor)
     return rgb * factor
 
 

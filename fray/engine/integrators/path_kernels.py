@@ -47,6 +47,7 @@ from ..layout import (
     LIGHT_RECT,
     LIGHT_RGB,
     LIGHT_SPHERE,
+    LIGHT_SPOT,
     MAT_COLOR,
     MAT_EMISSION,
     TRI_CDF,
@@ -54,6 +55,7 @@ from ..layout import (
     TRI_EDGE2,
     TRI_V0,
 )
+from ..light_kernels import spot_profile
 from ..rng import uniform
 from ..vecmath import add, cross, div, dot, face_forward, length, load3, neg, scale, store3, sub
 from .bsdf_kernels import evaluate, frame, nondelta, sample
@@ -207,11 +209,13 @@ def _sample_light(lights, li, tris, env, p, u1, u2):
     if kind == LIGHT_DIRECTIONAL:  # travels along its direction
         w = neg(c)
         return div(w, length(w)), np.inf, rgb, 1.0, True
-    if kind == LIGHT_POINT:
+    if kind == LIGHT_POINT or kind == LIGHT_SPOT:  # a spot: a point light within its cone
         w = sub(c, p)
         d2 = dot(w, w)
         dist = math.sqrt(d2)
-        return div(w, dist), dist, scale(rgb, 1.0 / d2), 1.0, True
+        wi = div(w, dist)
+        k = 1.0 / d2 if kind == LIGHT_POINT else spot_profile(lights, li, wi) / d2
+        return wi, dist, scale(rgb, k), 1.0, True
     if kind == LIGHT_SPHERE:  # uniform in the subtended cone (pbrt's Sphere::Sample)
         axis, one_minus = _cone(lights, li, p)
         if one_minus <= 0.0:

@@ -25,6 +25,7 @@ from ..layout import (
     LIGHT_RGB,
     LIGHT_SAMPLES,
     LIGHT_SPHERE,
+    LIGHT_SPOT,
     MAT_AMBIENT,
     MAT_COLOR,
     MAT_DIFFUSE,
@@ -36,6 +37,7 @@ from ..layout import (
     MAT_SPECULAR,
     MAT_TRANSMISSION,
 )
+from ..light_kernels import spot_profile
 from ..rng import uniform
 from ..vecmath import (
     add,
@@ -142,7 +144,7 @@ def light_samples(a, b, idx, mrow, pos, lift, normal, geo_normal, dirs, material
                     dist = np.inf
                     falloff = 1.0
                 else:
-                    if kind == LIGHT_POINT:
+                    if kind == LIGHT_POINT or kind == LIGHT_SPOT:
                         lp = load3(lights, li, LIGHT_POS)
                     elif kind == LIGHT_SPHERE:
                         u1, u2 = _light_uniforms(seed, pixel, sample, bounce, k - i * total)
@@ -155,6 +157,8 @@ def light_samples(a, b, idx, mrow, pos, lift, normal, geo_normal, dirs, material
                     dist = math.sqrt(d2)
                     w = div(w, dist)
                     falloff = 1.0 / d2
+                    if kind == LIGHT_SPOT:  # a point light limited to its cone
+                        falloff *= spot_profile(lights, li, w)
                 cos_l = dot(n, w)
                 o = spawn_origin(base, ng, offset[r], w)
                 store3(s_orig, k, 0, o)
