@@ -147,15 +147,18 @@ class SpotLight:
         """Integral of the profile over the sphere (steradians): power = I x this. Exact
         2 pi (1 - (cos radius + cos falloff) / 2) at tightness 0 (pbrt-v4's SpotLight::Phi);
         otherwise the hot spot in closed form and the smoothstep band by 16-point
-        Gauss-Legendre (a cubic times cos^tightness: smooth on the band)."""
+        Gauss-Legendre on panels narrow enough (about 1 / tightness in cos) that
+        cos^tightness changes by at most e^2 on each: smooth there, so to ~1e-12."""
         ci, co, t = self.cos_radius, self.cos_falloff, self.tightness
         hot = (1.0 - ci ** (t + 1.0)) / (t + 1.0)
         if ci <= co:
             return 2.0 * np.pi * hot
         x, w = np.polynomial.legendre.leggauss(16)
-        c = co + (ci - co) * (x + 1.0) / 2.0
+        edges = np.linspace(co, ci, int(np.ceil(t * (ci - co))) + 2)
+        a, b = edges[:-1, None], edges[1:, None]
+        c = a + (b - a) * (x + 1.0) / 2.0
         u = (c - co) / (ci - co)
-        band = (ci - co) / 2.0 * np.sum(w * c ** t * u * u * (3.0 - 2.0 * u))
+        band = np.sum((b - a) / 2.0 * w * c ** t * u * u * (3.0 - 2.0 * u))
         return 2.0 * np.pi * (hot + band)
 
 
