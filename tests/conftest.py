@@ -1,9 +1,18 @@
 """Shared test fixtures."""
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
 
 import fray
+
+# Property tests draw the same examples on every run (CI included): a run that passes
+# here passes there. FRAY_HYPOTHESIS=explore draws new ones, to hunt for failures.
+settings.register_profile("fray", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile("explore" if os.environ.get("FRAY_HYPOTHESIS") == "explore" else "fray")
 
 
 @pytest.fixture

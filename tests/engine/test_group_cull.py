@@ -4,7 +4,7 @@ each ray marched alone (no group to share) gives the same hit, bit for bit; the
 mean-value path agrees with plain interval bisection on hit/miss and depth (to eps)."""
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from test_fast_path import random_field
 
@@ -35,7 +35,8 @@ def test_rays_in_groups_hit_as_rays_alone(seed, use_mvf):
     t1 = np.full(len(o), 5.0)
     args = (surf.eps, surf.REFINE, surf.MAX_STEPS)
     together = march(surf.value_tape, surf.grad_tape, use_mvf, o, d, t0, t1, *args)
-    assert np.any(together.t_hit < np.inf) and np.any(together.t_hit == np.inf)
+    # a field that all rays hit or all miss proves nothing about groups: draw another
+    assume(np.any(together.t_hit < np.inf) and np.any(together.t_hit == np.inf))
     for i in range(len(o)):
         alone = march(surf.value_tape, surf.grad_tape, use_mvf, o[i:i + 1], d[i:i + 1],
                       t0[i:i + 1], t1[i:i + 1], *args)
