@@ -104,14 +104,19 @@ print(json.dumps([float(flip.evaluate(ref, np.load(p), "HDR")[1]) for p in sys.a
 """
 
 
-def fray_scene():
+def fray_scene(floor="mesh"):
+    """The twin in fray; its floor a two-triangle mesh (Embree) or, with floor="box", an
+    exact box whose top face is that square (the quadric BVH, like the spheres)."""
     import fray
     from fray.geometry.mesh import Mesh
 
     s, albedo = FLOOR
-    floor = Mesh(np.array([[-s, 0, -s], [s, 0, -s], [s, 0, s], [-s, 0, s]], dtype=float),
-                 np.array([[0, 2, 1], [0, 3, 2]]))
-    objs = [fray.obj(floor, fray.Material(color=albedo))]
+    if floor == "box":
+        shape = fray.shapes.box((-s, -1.0, -s), (s, 0.0, s))
+    else:
+        shape = Mesh(np.array([[-s, 0, -s], [s, 0, -s], [s, 0, s], [-s, 0, s]], dtype=float),
+                     np.array([[0, 2, 1], [0, 3, 2]]))
+    objs = [fray.obj(shape, fray.Material(color=albedo))]
     objs += [fray.obj(fray.shapes.sphere(c, r), fray.Material(color=rgb))
              for c, r, rgb in SPHERES]
     h = LIGHT_HALF

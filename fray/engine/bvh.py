@@ -25,6 +25,7 @@ __all__ = ["BVH", "QuadricAccelerator"]
 # Boxes grow by this much of their scene's extent, so a slab test's rounding never
 # drops a hit that lies exactly on a primitive's box.
 _BOX_PAD = 1e-12
+_NO_ROWS = np.zeros(0, np.int64)
 
 
 class BVH:
@@ -163,23 +164,40 @@ class QuadricAccelerator:
         the constructor's rows or -1, normal (n, 3) unit outward, zeros on a miss).
 
         ``t`` is in units of each direction's length; directions need not be unit."""
+        t, prim, normal, work = self.closest_work(origins, directions, tmax)
+        self._map(work, len(t))
+        return t, prim, normal
+
+    def closest_work(self, origins, directions, tmax=np.inf):
+        """`intersect` as (t, prim, normal, work), where work(a, b) fills the entries of
+        rays a..b: for a caller that runs it inside its own chunked pass
+        (`tracer.closest_hit`, next to the mesh query of the same chunk)."""
         o, d, tm = _rays(origins, directions, tmax)
         n = o.shape[0]
         t = np.empty(n)
         prim = np.empty(n, np.int64)
         normal = np.empty((n, 3))
         b = self._bvh
-        self._map(lambda a, e: closest_kernel(a, e, o, d, tm, b.nodes, self._prims, self._inv,
-                                              self._order, self._n_bvh, b.depth, t, prim,
-                                              normal), n)
-        return t, prim, normal
 
-    def occluded(self, origins, directions, tmax=np.inf) -> np.ndarray:
-        """True where any primitive lies on the ray within (0, tmax]."""
+        def work(a, e):
+            closest_kernel(a, e, o, d, tm, b.nodes, self._prims, self._inv, self._order,
+                           self._n_bvh, b.depth, t, prim, normal)
+        return t, prim, normal, work
+
+    def occluded(self, origins, directions, tmax=np.inf, rows=None) -> np.ndarray:
+        """True where any primitive lies on the ray within (0, tmax]. With ``rows``
+        (indices into the rays and tmax), only those rays are traced; one answer per row."""
         o, d, tm = _rays(origins, directions, tmax)
-        n = o.shape[0]
+        if rows is not None:
+            rows = np.ascontiguousarray(rows, dtype=np.int64)
+            if len(rows) == 0:
+                return np.zeros(0, dtype=bool)
+            if rows.min() < 0 or rows.max() >= o.shape[0]:
+                raise ValueError(f"rows must be indices of the {o.shape[0]} rays")
+        rows = _NO_ROWS if rows is None else rows
+        n = len(rows) if len(rows) else o.shape[0]
         out = np.empty(n, dtype=bool)
         b = self._bvh
-        self._map(lambda a, e: occluded_kernel(a, e, o, d, tm, b.nodes, self._prims,
+        self._map(lambda a, e: occluded_kernel(a, e, o, d, tm, rows, b.nodes, self._prims,
                                                self._inv, self._n_bvh, b.depth, out), n)
         return out

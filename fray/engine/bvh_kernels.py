@@ -300,13 +300,16 @@ def closest_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, order, n_bvh,
 
 
 @njit(**_OPTS)
-def occluded_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, n_bvh, depth,
+def occluded_kernel(a, b, origins, dirs, tmax, rows, nodes, prims, inv, n_bvh, depth,
                     out):  # pragma: no cover
-    """True for rays a..b that hit anything in (0, tmax] (stops at the first hit)."""
+    """True for rays a..b that hit anything in (0, tmax] (stops at the first hit); with
+    ``rows`` not empty, item r is ray rows[r] (gathered here, not copied first)."""
     stack_node = np.empty(depth + 1, np.int64)
     stack_t = np.empty(depth + 1)
+    gather = rows.shape[0] > 0
     for r in range(a, b):
-        _, i, _ = _trace(origins[r, 0], origins[r, 1], origins[r, 2], dirs[r, 0], dirs[r, 1],
-                         dirs[r, 2], tmax[r], nodes, prims, inv, n_bvh,
+        k = rows[r] if gather else r
+        _, i, _ = _trace(origins[k, 0], origins[k, 1], origins[k, 2], dirs[k, 0], dirs[k, 1],
+                         dirs[k, 2], tmax[k], nodes, prims, inv, n_bvh,
                          stack_node, stack_t, True)
         out[r] = i >= 0

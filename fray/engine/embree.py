@@ -151,7 +151,7 @@ class MeshAccelerator:
             local = (vertices - self._center).astype(np.float32)
             # One geometry for all meshes (10,000 meshes would otherwise be 10,000
             # geometries to commit); a hit's mesh comes back from its primitive id
-            # (`_split_ids`). Faces are global indices into the one vertex array.
+            # (`store_hits_kernel`). Faces are global indices into the one vertex array.
             self._geometries = [TriangleMesh(scene, np.ascontiguousarray(local),
                                              self._faces.astype(np.int32))]
             # Commit now (Embree commits at the first run), not racily in worker threads.
@@ -289,29 +289,31 @@ class MeshAccelerator:
         """
         return self._intersect(origins, directions, tmax, rows, None)
 
-    def intersect_surface(self, origins, directions, tmax=np.inf):
+    def intersect_surface(self, origins, directions, tmax=np.inf, pre=None, post=None):
         """`intersect` and `surface` in one go: (hits, position, shading normal, geometric
         normal, uv, t64, lift, err), t64 being the float64 `distances`, lift and err the
         spawn data of `embree_kernels.surface_kernel`.
 
         Each chunk of rays is refined in float64 by the thread that traced it, as soon
         as Embree answers, while its rays and hits are still in that core's cache.
+        ``pre(a, b)`` and ``post(a, b)``, if given, run on the same thread just before
+        rays a..b are handed to Embree (it may lower the chunk's entries of a tmax array
+        given here, e.g. to another accelerator's hits), and ``post(a, b, geom, out)``
+        after their surface data is written (``out``: the seven arrays above), to merge
+        in those hits: a caller's whole closest-hit query is one pass over the rays.
         """
         o, d = _rays(origins, directions)
         n = o.shape[0]
         out = (np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2)),
                np.empty(n), np.empty((n, 3)), np.empty(n))
-        hits = self._intersect(o, d, tmax, None, out)
+        hits = self._intersect(o, d, tmax, None, out, pre, post)
         return (hits, *out)
 
-    def _intersect(self, origins, directions, tmax, rows, surface):
+    def _intersect(self, origins, directions, tmax, rows, surface, pre=None, post=None):
         n, chunk = self._prepare(origins, directions, tmax, rows)
-        if not n or self._scene is None:
-            hits = MeshHits(np.full(n, np.inf), np.full(n, -1, dtype=np.int32),
+        if not n or (self._scene is None and surface is None):
+            return MeshHits(np.full(n, np.inf), np.full(n, -1, dtype=np.int32),
                             np.full(n, -1, dtype=np.int32), np.zeros(n), np.zeros(n))
-            if surface is not None and n:
-                self._surface_chunks(hits, *_rays(origins, directions), *surface)
-            return hits
         t = np.empty(n)
         geom = np.empty(n, dtype=np.int32)
         prim = np.empty(n, dtype=np.int32)
@@ -323,26 +325,26 @@ class MeshAccelerator:
             pos, ns, ng, tex, t64, lift, err = surface
 
         def work(a: int, b: int) -> None:
-            o32, d32, t32 = chunk(a, b)
-            r = scene.run(o32, d32, dists=t32, output=1)
-            g, p = self._split_ids(r["geomID"], r["primID"])
-            store_hits_kernel(g, p, r["tfar"], r["u"], r["v"], a,
-                               geom, prim, t, u, v)
+            if pre is not None:
+                pre(a, b)
+            if scene is None:  # no meshes: every ray misses, Embree is not called
+                geom[a:b] = prim[a:b] = -1
+                t[a:b] = np.inf
+                u[a:b] = v[a:b] = 0.0
+            else:
+                o32, d32, t32 = chunk(a, b)
+                r = scene.run(o32, d32, dists=t32, output=1)
+                store_hits_kernel(r["geomID"], r["primID"], r["tfar"], r["u"], r["v"], a,
+                                  self._face_offset, geom, prim, t, u, v)
             if surface is not None:
                 surface_kernel(geom, prim, u, v, o, d, self._vdata, self._faces,
-                                self._face_offset, a, b, pos, ns, ng, tex, t64,
-                                self._center, lift, err)
+                               self._face_offset, a, b, pos, ns, ng, tex, t64,
+                               self._center, lift, err)
+            if post is not None:
+                post(a, b, geom, surface)
 
         self.map(work, n)
         return MeshHits(t, geom, prim, u, v)
-
-    def _split_ids(self, geom_id, prim_id):
-        """Embree's (geomID, primID) of the one geometry -> (mesh index, face within it)."""
-        hit = geom_id >= 0
-        g = np.where(hit, np.searchsorted(self._face_offset, prim_id, side="right") - 1, -1)
-        g = g.astype(np.int32)
-        p = np.where(hit, prim_id - self._face_offset[np.maximum(g, 0)], -1).astype(np.int32)
-        return g, p
 
     def occluded(self, origins, directions, tmax=np.inf, rows=None) -> np.ndarray:
         """True where something lies on the ray within (0, tmax] (any hit, not the closest).

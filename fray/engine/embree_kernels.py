@@ -186,18 +186,31 @@ def local32_kernel(o, d, tm, center, rows, a, b, o32, d32, t32):  # pragma: no c
 
 
 @njit(cache=True, nogil=True)
-def store_hits_kernel(g, p, tfar, hu, hv, a, geom, prim, t, u, v):  # pragma: no cover
-    """Embree's float32 answers for rays a.. into the batch's arrays; misses get
-    prim -1, t inf, u = v = 0 (Embree leaves tfar at tmax and u, v undefined)."""
-    for j in range(g.shape[0]):
+def store_hits_kernel(geom_id, prim_id, tfar, hu, hv, a, face_offset, geom, prim, t, u,
+                      v):  # pragma: no cover
+    """Embree's float32 answers for rays a.. into the batch's arrays: the one geometry's
+    primID split into (mesh, face within it) by the meshes' first faces ``face_offset``
+    (the last one at or below it); misses get geom = prim = -1, t inf, u = v = 0
+    (Embree leaves tfar at tmax and u, v undefined)."""
+    last = face_offset.shape[0] - 1
+    for j in range(geom_id.shape[0]):
         i = a + j
-        geom[i] = g[j]
-        if g[j] >= 0:
-            prim[i] = p[j]
+        if geom_id[j] >= 0:
+            f = prim_id[j]
+            lo, hi = 0, last
+            while lo < hi:  # the last mesh whose first face is <= f
+                mid = (lo + hi + 1) // 2
+                if face_offset[mid] <= f:
+                    lo = mid
+                else:
+                    hi = mid - 1
+            geom[i] = lo
+            prim[i] = f - face_offset[lo]
             t[i] = tfar[j]
             u[i] = hu[j]
             v[i] = hv[j]
         else:
+            geom[i] = -1
             prim[i] = -1
             t[i] = np.inf
             u[i] = 0.0

@@ -14,6 +14,7 @@ import numpy as np
 from .build import BuiltScene
 from .implicit import TraceStats
 from .layout import MAT_COLOR, MAT_TRANSMISSION
+from .tracer_kernels import lower_kernel, merge_quadrics_kernel
 
 __all__ = ["Hits", "closest_hit", "shadow_transmittance", "clear_lifts"]
 
@@ -107,18 +108,33 @@ def _take_quadrics(scene: BuiltScene, q, origins, dirs, t, obj, offset):
 def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                 stats: TraceStats | None = None) -> Hits:
     acc = scene.accelerator
-    q, tmax_mesh = _quadrics_first(scene, origins, dirs, tmax)
-    # t: float64 distance, inf on a miss
-    mh, position, normal, geo, uv, t, lift, offset = acc.intersect_surface(origins, dirs,
-                                                                          tmax_mesh)
-    obj = _object_of_geom(scene)[mh.geom]
-    if q is not None:
-        won, p = _take_quadrics(scene, q, origins, dirs, t, obj, offset)
-        position[won] = p
-        lift[won] = p
-        normal[won] = q[2][won]
-        geo[won] = q[2][won]
-        uv[won] = 0.0
+    n = len(dirs)
+    # the meshes' tmax: lowered chunk by chunk to the exact shapes' hits (`lower_kernel`)
+    tmax_mesh = np.array(np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,)))
+    obj = np.empty(n, dtype=np.int32)
+    qs = scene.quadrics
+    if qs is not None:
+        tq, prim, nq, quadric_work = qs.closest_work(origins, dirs, tmax)
+    else:
+        tq, prim, nq = np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
+    mesh_object = np.ascontiguousarray(scene.mesh_objects, dtype=np.int32)
+    quadric_object = np.ascontiguousarray(
+        scene.quadric_objects if qs is not None else np.zeros(0), dtype=np.int32)
+    o, d = np.asarray(origins, dtype=np.float64), np.asarray(dirs, dtype=np.float64)
+
+    def pre(a, b):
+        if qs is not None:
+            quadric_work(a, b)
+            lower_kernel(a, b, tmax_mesh, tq)
+
+    def post(a, b, geom, surface):  # t: float64 distance, inf on a miss
+        position, normal, geo, uv, t, lift, offset = surface
+        merge_quadrics_kernel(a, b, geom, mesh_object, qs is not None, tq, prim, nq,
+                              quadric_object, o, d, _QUADRIC_OFFSET, float(scene.scale),
+                              t, obj, offset, position, lift, normal, geo, uv)
+
+    _, position, normal, geo, uv, t, lift, offset = acc.intersect_surface(
+        origins, dirs, tmax_mesh, pre, post)
     for surf, better in _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats):
         p = origins[better] + t[better, None] * dirs[better]
         nrm = surf.normals(p, -dirs[better])

@@ -40,6 +40,7 @@ from .path_kernels import (
     add_direct,
     add_emission,
     add_environment,
+    compact,
     direct_light,
     hit_lights,
     record_aovs,
@@ -94,7 +95,7 @@ def _visible(built, origins, dirs, tmax, stats):
         return out
     if not built.implicits:  # any-hit queries: exact shapes first, then Embree
         if built.quadrics is not None:
-            todo = todo[~built.quadrics.occluded(origins[todo], dirs[todo], tmax[todo])]
+            todo = todo[~built.quadrics.occluded(origins, dirs, tmax, rows=todo)]
         if len(todo):
             out[todo] = ~built.accelerator.occluded(origins, dirs, tmax, rows=todo)
         return out
@@ -176,7 +177,8 @@ def radiance(band, origins, dirs, first):
         band.each(scatter, m, idx, row, h.position, shading, h.geo_normal, dirs, h.offset,
                   table, beta, eta, sample_id, pixels, spp, seed, depth, ROULETTE_DEPTH,
                   no, nd, nb, ne, npdf, ndelta, alive)
-        origins, dirs, beta, eta = no[alive], nd[alive], nb[alive], ne[alive]
-        prev_pdf, prev_delta = npdf[alive], ndelta[alive]
-        sample_id = sample_id[idx[alive]]
+        live_id = np.empty(m, dtype=np.int64)
+        k = compact(alive, idx, sample_id, live_id, no, nd, nb, ne, npdf, ndelta)
+        origins, dirs, beta, eta = no[:k], nd[:k], nb[:k], ne[:k]
+        prev_pdf, prev_delta, sample_id = npdf[:k], ndelta[:k], live_id[:k]
     return rad

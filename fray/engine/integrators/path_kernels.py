@@ -59,7 +59,7 @@ from ..vecmath import add, cross, div, dot, face_forward, length, load3, neg, sc
 from .bsdf_kernels import evaluate, frame, nondelta, sample
 
 __all__ = ["hit_lights", "add_emission", "add_environment", "direct_light", "add_direct",
-           "scatter", "record_aovs", "power_heuristic", "ROULETTE_CAP", "SHADOW_EPSILON"]
+           "scatter", "compact", "record_aovs", "power_heuristic", "ROULETTE_CAP", "SHADOW_EPSILON"]
 
 ROULETTE_CAP = 0.95  # a path survives Russian roulette with at most this probability
 # A shadow ray to a point on an emissive mesh stops this fraction of its length short, so
@@ -418,6 +418,28 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, be
         o_eta[i] = ne
         o_pdf[i] = pdf
         o_delta[i] = delta
+
+
+@numba.njit(cache=True, nogil=True)
+def compact(alive, idx, sample_id, live_id, orig, dirs, beta, eta, pdf, delta):
+    """Move the live paths' rows (alive[i]) of scatter's outputs to the front, in order and
+    in place (row i goes to its rank among the live ones, never after i), and their
+    sample ids sample_id[idx[i]] to live_id: one pass instead of a boolean gather per
+    array. Returns the number of live paths."""
+    k = 0
+    for i in range(alive.shape[0]):
+        if not alive[i]:
+            continue
+        for c in range(3):
+            orig[k, c] = orig[i, c]
+            dirs[k, c] = dirs[i, c]
+            beta[k, c] = beta[i, c]
+        eta[k] = eta[i]
+        pdf[k] = pdf[i]
+        delta[k] = delta[i]
+        live_id[k] = sample_id[idx[i]]
+        k += 1
+    return k
 
 
 @numba.njit(cache=True, nogil=True)
