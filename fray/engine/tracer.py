@@ -108,19 +108,20 @@ def _take_quadrics(scene: BuiltScene, q, origins, dirs, t, obj, offset):
 def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                 stats: TraceStats | None = None) -> Hits:
     acc = scene.accelerator
-    n = len(dirs)
+    o, d = np.broadcast_arrays(np.atleast_2d(np.asarray(origins, dtype=np.float64)),
+                               np.atleast_2d(np.asarray(dirs, dtype=np.float64)))
+    n = len(d)
     # the meshes' tmax: lowered chunk by chunk to the exact shapes' hits (`lower_kernel`)
     tmax_mesh = np.array(np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,)))
     obj = np.empty(n, dtype=np.int32)
     qs = scene.quadrics
     if qs is not None:
-        tq, prim, nq, quadric_work = qs.closest_work(origins, dirs, tmax)
+        tq, prim, nq, quadric_work = qs.closest_work(o, d, tmax)
     else:
         tq, prim, nq = np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
     mesh_object = np.ascontiguousarray(scene.mesh_objects, dtype=np.int32)
     quadric_object = np.ascontiguousarray(
         scene.quadric_objects if qs is not None else np.zeros(0), dtype=np.int32)
-    o, d = np.asarray(origins, dtype=np.float64), np.asarray(dirs, dtype=np.float64)
 
     def pre(a, b):
         if qs is not None:
@@ -134,7 +135,7 @@ def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                               t, obj, offset, position, lift, normal, geo, uv)
 
     _, position, normal, geo, uv, t, lift, offset = acc.intersect_surface(
-        origins, dirs, tmax_mesh, pre, post)
+        o, d, tmax_mesh, pre, post)
     for surf, better in _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats):
         p = origins[better] + t[better, None] * dirs[better]
         nrm = surf.normals(p, -dirs[better])
