@@ -28,26 +28,33 @@ _os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 _os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
 
 
-def _numba_without_scipy_blas():
-    """Install numba's array implementations without importing scipy.linalg.
+def _import_numba_lean():
+    """Import numba and its array implementations without importing scipy or yaml.
 
     numba.np.arraymath imports scipy.linalg (0.1-0.2 s of CPU here, a third of numba's
     set-up before the first cached kernel loads) only to decide whether np.convolve and
     np.correlate may call BLAS; fray's kernels call neither. Made unimportable just for
     that one import, they take numba's own loop; np.dot and np.linalg check BLAS again
-    when a kernel using them compiles, and find scipy then.
+    when a kernel using them compiles, and find scipy then. numba's own import also
+    imports scipy only to check its version, and yaml only to read a `.numba_config.yaml`
+    in the working folder (10 + 11 ms of CPU per process, measured): yaml is blocked only
+    where there is no such file, so a config file still works.
     """
-    blocked = "scipy.linalg.cython_blas" not in _sys.modules
-    if blocked:
-        _sys.modules["scipy.linalg.cython_blas"] = None  # import fails fast, like a missing one
+    blocks = ["scipy", "scipy.linalg.cython_blas"]
+    if not _os.path.isfile(".numba_config.yaml"):
+        blocks.append("yaml")
+    blocked = [name for name in blocks if name not in _sys.modules]
+    for name in blocked:
+        _sys.modules[name] = None  # import fails fast, like a missing module
     try:
         import numba.np.arraymath  # noqa: F401
     finally:
-        if blocked and _sys.modules.get("scipy.linalg.cython_blas", 0) is None:
-            del _sys.modules["scipy.linalg.cython_blas"]
+        for name in blocked:
+            if name in _sys.modules and _sys.modules[name] is None:
+                del _sys.modules[name]
 
 
-_numba_without_scipy_blas()
+_import_numba_lean()
 
 from ._version import __version__  # noqa: E402
 from .engine.image import Image  # noqa: E402

@@ -14,6 +14,8 @@ FRESH = textwrap.dedent("""
     assert gc.isenabled(), "import fray left the collector off"
     assert "scipy.linalg" not in sys.modules, "import fray imported scipy.linalg"
     assert "scipy.linalg.cython_blas" not in sys.modules, "the import block was left behind"
+    assert "scipy" not in sys.modules and "yaml" not in sys.modules  # numba's checks only
+    import yaml  # the blocks are gone
     import numba.np.arraymath
     import numba, numpy as np
     import scipy.linalg.cython_blas  # still importable after the block is removed
@@ -27,6 +29,29 @@ FRESH = textwrap.dedent("""
 
 def test_fresh_import_leaves_collector_and_scipy_alone():
     r = subprocess.run([sys.executable, "-c", FRESH], capture_output=True, text=True)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr[-2000:]
+
+
+def test_numba_config_file_still_read(tmp_path):
+    """yaml is only blocked where there is no .numba_config.yaml for numba to read."""
+    (tmp_path / ".numba_config.yaml").write_text("debug_cache: 0\n")
+    code = "import sys, fray, numba.core.config as c; assert c._HAVE_YAML; print('ok')"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=tmp_path)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr[-2000:]
+
+
+def test_render_imports_only_its_integrator(tmp_path):
+    code = textwrap.dedent(f"""
+        import sys
+        from fray.cli import main
+        main(["render", "fern", "--set", "depth=1", "-W", "4", "-H", "3", "--quiet",
+              "-o", {str(tmp_path / "f.exr")!r}])
+        assert "fray.engine.integrators.whitted" in sys.modules
+        assert "fray.engine.integrators.path" not in sys.modules
+        print("ok")
+    """)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr[-2000:]
 
 

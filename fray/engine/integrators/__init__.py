@@ -10,14 +10,26 @@ driver averages samples into pixels. A new integrator is a module here and an en
 
 from __future__ import annotations
 
-from . import path, whitted
+from importlib import import_module
 
 __all__ = ["INTEGRATORS", "get_integrator"]
 
-INTEGRATORS = {
-    "whitted": whitted.radiance,
-    "path": path.radiance,
-}
+
+class _Registry(dict):
+    """name -> integrator function, where a value may be ``".module:function"`` imported on
+    first lookup: a render imports (and loads the cached kernels of) only its integrator
+    (the path integrator alone defines some 19 numba kernels)."""
+
+    def __getitem__(self, name):
+        value = super().__getitem__(name)
+        if isinstance(value, str):
+            module, _, attr = value.partition(":")
+            value = getattr(import_module(module, __name__), attr)
+            self[name] = value
+        return value
+
+
+INTEGRATORS = _Registry(whitted=".whitted:radiance", path=".path:radiance")
 
 
 def get_integrator(name):
