@@ -77,7 +77,10 @@ class ImplicitSurface:
         t1 = np.empty(n)
         tmin = np.zeros(n)
         tmax = np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,)).copy()
-        clip_to_box(origins, dirs, self.lo, self.hi, tmin, tmax, t0, t1)
+        # one array layout (camera origins come as a read-only broadcast view): one
+        # compiled signature to load per process, not two
+        clip_to_box(np.ascontiguousarray(origins), np.ascontiguousarray(dirs), self.lo,
+                    self.hi, tmin, tmax, t0, t1)
         sel = np.nonzero(t1 > t0)[0]
         if len(sel) == 0:
             return t_hit
