@@ -2,6 +2,7 @@
 HDR radiance kept above 1, and the noisy beauty kept in the EXR as its own layer."""
 
 import numpy as np
+from test_path import ball_scene
 
 import fray
 from fray.geometry.primitives import plane, sphere
@@ -47,11 +48,7 @@ def test_cli_denoise(tmp_path):
     """`fray render --denoise` writes the denoised beauty and the noisy layer."""
     from fray.cli import main
 
-    scene = tmp_path / "ball.py"
-    scene.write_text("import fray\n\n\ndef scene():\n"
-                     "    ball = fray.obj(fray.shapes.sphere((0, 0, 0), 1.0), fray.matte())\n"
-                     "    return fray.Scene(fray.look_at((0, 0, 4)), [ball], "
-                     "lights=[fray.point_light((2, 3, 4))])\n")
+    scene = ball_scene(tmp_path, "fray.shapes.sphere((0, 0, 0), 1.0)")
     out = tmp_path / "ball.exr"
     assert main(["render", str(scene), "-o", str(out), "-W", "8", "-H", "6", "--quiet",
                  "--integrator", "path", "--spp", "2", "--denoise"]) == 0

@@ -27,6 +27,17 @@ def random_field(rng):
     return f
 
 
+def fast_and_plain(rng):
+    """The same random field as the tracer builds it, and as plain interval bisection
+    (no mean-value form, 40 refinement steps): the independent path to compare with."""
+    expr = trace_scalar(random_field(rng))
+    fast = ImplicitSurface(expr, [-1.5] * 3, [1.5] * 3)
+    plain = ImplicitSurface(expr, [-1.5] * 3, [1.5] * 3)
+    plain.continuous = False
+    plain.REFINE = 40
+    return fast, plain
+
+
 def rays(rng, n):
     """Rays from a sphere of radius 3 towards random points of the field's region."""
     o = rng.normal(size=(n, 3))
@@ -39,11 +50,7 @@ def rays(rng, n):
 @given(st.integers(0, 2**32 - 1))
 def test_fast_path_agrees_with_plain_intervals(seed):
     rng = np.random.default_rng(seed)
-    expr = trace_scalar(random_field(rng))
-    fast = ImplicitSurface(expr, [-1.5] * 3, [1.5] * 3)
-    plain = ImplicitSurface(expr, [-1.5] * 3, [1.5] * 3)
-    plain.continuous = False  # no mean-value form: interval bisection only
-    plain.REFINE = 40
+    fast, plain = fast_and_plain(rng)
     o, d = rays(rng, 256)
     t_fast = fast.intersect(o, d, np.inf)
     t_plain = plain.intersect(o, d, np.inf)

@@ -6,7 +6,7 @@ mean-value path agrees with plain interval bisection on hit/miss and depth (to e
 import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from test_fast_path import random_field
+from test_fast_path import fast_and_plain, random_field
 
 from fray.engine.implicit import ImplicitSurface
 from fray.engine.implicit_kernels import march
@@ -49,11 +49,7 @@ def test_rays_in_groups_hit_as_rays_alone(seed, use_mvf):
 def test_rays_from_inside_the_box_agree_with_plain_intervals(seed):
     """Origins inside the box take the mean-value form (secondary rays do)."""
     rng = np.random.default_rng(seed)
-    expr = trace_scalar(random_field(rng))
-    fast = ImplicitSurface(expr, [-1.5] * 3, [1.5] * 3)
-    plain = ImplicitSurface(expr, [-1.5] * 3, [1.5] * 3)
-    plain.continuous = False  # interval bisection only
-    plain.REFINE = 40
+    fast, plain = fast_and_plain(rng)
     o = rng.uniform(-0.8, 0.8, (256, 3))
     d = rng.normal(size=(256, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)

@@ -185,15 +185,21 @@ def test_energy_conserved():
                 assert weight.mean(axis=0).max() <= 1.01, (m, theta, entering)
 
 
+def ball_scene(tmp_path, shape="fray.geometry.primitives.sphere()"):
+    """A scene module of one matte ball under a point light, for the CLI tests."""
+    scene = tmp_path / "ball.py"
+    scene.write_text("import fray\nimport fray.geometry.primitives\n\n\ndef scene():\n"
+                     f"    ball = fray.obj({shape}, fray.matte())\n"
+                     "    return fray.Scene(fray.look_at((0, 0, 4)), [ball], "
+                     "lights=[fray.point_light((2, 3, 4))])\n")
+    return scene
+
+
 def test_cli_integrator_path(tmp_path):
     """`fray render --integrator path` renders with it and records it in the EXR."""
     from fray.cli import main
 
-    scene = tmp_path / "ball.py"
-    scene.write_text("import fray\nfrom fray.geometry.primitives import sphere\n\n\n"
-                     "def scene():\n    return fray.Scene(fray.look_at((0, 0, 4)), "
-                     "[fray.obj(sphere(), fray.matte())],\n"
-                     "                      lights=[fray.point_light((2, 3, 4))])\n")
+    scene = ball_scene(tmp_path)
     out = tmp_path / "ball.exr"
     assert main(["render", str(scene), "-o", str(out), "-W", "8", "-H", "6", "--quiet",
                  "--integrator", "path"]) == 0
