@@ -45,6 +45,7 @@ class ImplicitSurface:
 
     MAX_STEPS = 4096
     REFINE = 4  # Illinois steps: the root to ~1e-9 of a bracket of length eps
+    GUESS_STEPS = True  # undecided pieces shrink by a guess from their enclosure, not half
 
     def __init__(self, expr, lo, hi, name="implicit"):
         self.name = name
@@ -99,7 +100,8 @@ class ImplicitSurface:
                                       np.ascontiguousarray(dirs[part]),
                                       np.ascontiguousarray(t0[part]),
                                       np.ascontiguousarray(t1[part]),
-                                      self.eps, 0 if any_hit else self.REFINE, self.MAX_STEPS)
+                                      self.eps, 0 if any_hit else self.REFINE, self.MAX_STEPS,
+                                      self.GUESS_STEPS)
             t_hit[part] = th
             if stats is not None:
                 stats.add(self.name, len(part),

@@ -2,14 +2,16 @@
 
 No `max_gradient` is needed.  Each ray walks its segment [t0, t1] front to back in
 pieces [t, t + h].  A piece is skipped when an enclosure of F over it excludes 0 (a
-proof that no surface lies there) and halved otherwise.  Two enclosures are tried,
+proof that no surface lies there) and shrunk otherwise.  Two enclosures are tried,
 the cheap one first: the plain interval extension of the tape over the piece's
 bounding box, then, for continuous fields on pieces short enough to pay, the
 mean-value form along the ray, F(mid) ± max|∇F·d|·h/2.  A piece no longer than
 `eps` whose end values lie on different sides holds a root, which false position
 (Illinois-style) pins down, with bisection where a value is undefined.  Skipped
-pieces double in length, so empty space costs a few steps, and no step can jump over
-a surface the way a mis-tuned sphere tracer can.
+pieces double in length, so empty space costs a few steps; an undecided piece shrinks
+to the share its enclosure suggests can be proven (`_shrink_share`), and the next
+skipped piece keeps that length, so a ray closes in on a surface in fewer tries than
+by halving.  No step can jump over a surface the way a mis-tuned sphere tracer can.
 
 Rays run in chunks of CHUNK lanes so the tape interpreters share each
 instruction's decoding across many rays.  `_march_chunk` is the loop; one step of
@@ -18,95 +20,55 @@ it, for all the chunk's active rays at once:
 1. `_piece_boxes`      boxes of the rays' next pieces, enclosed by the interval tape;
 2. `_triage`           pieces proven free are accepted (`_accept`), short undecided
 3. `_mean_value_test`  ones get the mean-value form (`_midpoints` feed it);
-4. `_halve_or_pick`    undecided pieces longer than eps are halved, others kept;
+4. `_halve_or_pick`    undecided pieces longer than eps shrink, others are kept;
 5. `_find_brackets`    F at the kept pieces' ends: a change of side is a bracket;
 6. `_secant_points`,   false position in every bracket, `refine` times,
-   `_update_brackets`  then `_report_hits`;
+   `_update_brackets`  then `_report_hits` (5-6: `implicit_roots`);
 7. `_compact`          finished rays leave the active list.
+The state tuples and `_accept` are in `implicit_state`.
 """
-
-from collections import namedtuple
 
 import numba
 import numpy as np
 
 from ..expr.kernels import CHUNK, run_intervals, run_points
+from .implicit_roots import (
+    Brackets,
+    _find_brackets,
+    _points_at,
+    _report_hits,
+    _secant_points,
+    _update_brackets,
+)
+from .implicit_state import (
+    FLAG_NAN,
+    STATUS_ACTIVE,
+    STATUS_HIT,
+    STATUS_LIMIT,
+    STATUS_MISS,
+    Lanes,
+    Lists,
+    Rays,
+    Results,
+    Tapes,
+    Work,
+    _accept,
+    _step,
+)
 
 __all__ = ["march", "STATUS_HIT", "STATUS_MISS", "STATUS_LIMIT", "FLAG_NAN"]
 
-STATUS_ACTIVE = 0
-STATUS_HIT = 1
-STATUS_MISS = 2
-STATUS_LIMIT = 3
-FLAG_NAN = 1
 # pieces shorter than this fraction of the ray's span try the mean-value form; on longer
 # ones the gradient's enclosure is too wide to help and only costs time
 MVF_FRACTION = 1.0 / 64.0
 # rays tested together, one enclosure over the union of their pieces' boxes, before
 # each ray's own (neighbouring rays of a chunk are neighbouring pixels)
 GROUP = 16
-
-# The marcher's state, per chunk.  "Lane" r is ray s + r of the chunk starting at s;
-# "slot" j is a position in the list being processed (slot j of the active list holds
-# lane active[j]); the interpreters read and write by slot.
-
-# Per lane, kept from step to step.
-#   t        start of the ray's current piece (all of [t0, t] is proven free)
-#   h        length of the next piece to try
-#   t_end    end of the current piece: min(t + h, t1)
-#   mvf_len  pieces no longer than this try the mean-value form (adapted per ray)
-#   side     side of the last proven piece: +1 outside, -1 inside, 0 none yet
-Lanes = namedtuple("Lanes", "t h t_end mvf_len side")
-
-# Per lane, while the ray refines a root in [ta, tb].
-#   ta, tb        bracket ends: ta still on the ray's starting side, tb past the crossing
-#   fa, fb        F at ta and tb, scaled down by the Illinois rule
-#   start_inside  the ray's starting side (F(ta) <= 0)
-#   t_try         the point tried in the current refinement step
-#   kept          the end that stayed in the last step: 0 none yet, 1 ta, 2 tb
-Brackets = namedtuple("Brackets", "ta tb fa fb start_inside t_try kept")
-
-# Per slot, rewritten by every step.
-#   box_lo, box_hi (3, CHUNK)       bounding box of slot j's piece
-#   f_lo, f_hi     (CHUNK,)         F's enclosure over box j (rows of the interval registers)
-#   pts            (3, CHUNK)       points handed to the point interpreter
-#   f_val          (CHUNK,)         F at pts[:, j] (a row of the point registers)
-#   f_start        (CHUNK,)         F at the start of candidate j's piece
-#   mvf_lo, mvf_hi (3, CHUNK)       boxes of the pieces under the mean-value test
-#   glo, ghi       (gnregs, CHUNK)  gradient tape's interval registers over those boxes
-#   freed          (CHUNK,)         the mean-value form proved slot q's piece free
-Work = namedtuple("Work", "box_lo box_hi f_lo f_hi pts f_val f_start mvf_lo mvf_hi glo ghi "
-                          "freed")
-
-# Index lists, each a (CHUNK,) int64 array whose first n entries count.
-#   active     lanes still marching
-#   mvf        slots of `active` whose piece goes to the mean-value test
-#   undecided  slots of `active` whose piece may hold a surface
-#   cand       lanes whose undecided piece is no longer than eps; after
-#              `_find_brackets`, its first entries are the lanes with a bracket
-Lists = namedtuple("Lists", "active mvf undecided cand")
-
-# The field's tapes, the rays and the results, as `march` hands them to the kernel.
-#   code, consts, nregs, out      value tape, its register count, the register of F
-#   gcode, gconsts, gnregs, gouts gradient tape; gouts: registers of dF/dx, dF/dy, dF/dz
-#   origins, dirs (n, 3), t0, t1 (n,): rays and the segments searched
-#   t_hit, status, flags (n,): the results
-Tapes = namedtuple("Tapes", "code consts nregs out gcode gconsts gnregs gouts")
-Rays = namedtuple("Rays", "origins dirs t0 t1")
-Results = namedtuple("Results", "t_hit status flags")
-
-# All functions here are plain numba functions, which LLVM inlines.  The steps take the
-# state tuples, unpack them before their loops and call no tape interpreter: those
-# calls sit in `_march_chunk`, on its own local arrays.  Numba counts references to
-# arrays atomically, and could not drop the counts of arrays taken out of a tuple and
-# live across a call that may raise (an interpreter), nor of arrays handed to an
-# inline="always" function inside a loop: a split built either way was 15-20% slower.
-_step = numba.njit(cache=True, error_model="numpy")
-
-
-@_step
-def _inside(f):
-    return f <= 0.0  # NaN is outside
+# an undecided piece's next try is this times the share of it that `_shrink_share`
+# guesses an enclosure can prove free (a model of the march on screw and field150
+# camera rays: 0.4 / 0.5 / 0.6 / 0.7 / 1.0 -> 17.4 / 15.7 / 18.1 / 16.4 / 18.3 interval
+# evaluations per screw ray, against 24.1 halving)
+GUESS_SCALE = 0.5
 
 
 @_step
@@ -132,24 +94,6 @@ def _start_chunk(rays, res, s, m, lanes, active):
         else:
             status[g] = STATUS_MISS
     return nact
-
-
-@_step
-def _accept(t, t_end, h, side, t1, t_hit, status, r, g, side_new, grow):
-    """Step over a piece proven to lie on one side (+1 outside, -1 inside): t moves to
-    its end and h scales by `grow`; past t1 the ray misses.  If the last proven piece
-    lay on the other side, the crossing sits on the piece's start: a hit (rounding can
-    put a root exactly between two proven pieces).  Arrays as in `Lanes`, `Rays` and
-    `Results`; lane r is ray g."""
-    if side[r] != 0 and side_new != side[r]:
-        t_hit[g] = t[r]
-        status[g] = STATUS_HIT
-        return
-    side[r] = side_new
-    t[r] = t_end[r]
-    h[r] *= grow
-    if t[r] >= t1[g]:
-        status[g] = STATUS_MISS
 
 
 @_step
@@ -202,7 +146,7 @@ def _group_accept(rays, res, s, nact, lanes, work, active, rest):
     own box is undefined everywhere inside a free group is not flagged NaN.)"""
     t1 = rays.t1
     t_hit, status, flags = res
-    t, h, t_end, mvf_len, side = lanes
+    t, h, t_end, mvf_len, side, shrunk = lanes
     f_lo, f_hi = work.f_lo, work.f_hi
     nrest = 0
     for q in range((nact + GROUP - 1) // GROUP):
@@ -212,7 +156,7 @@ def _group_accept(rays, res, s, nact, lanes, work, active, rest):
         for j in range(q * GROUP, min(q * GROUP + GROUP, nact)):
             r = active[j]
             if free:
-                _accept(t, t_end, h, side, t1, t_hit, status, r, s + r,
+                _accept(t, t_end, h, side, shrunk, t1, t_hit, status, r, s + r,
                         -1 if fh < 0.0 else 1, 2.0)
             else:
                 rest[nrest] = r
@@ -229,7 +173,7 @@ def _triage(use_mvf, rays, res, s, nact, lanes, work, lists):
     Returns (number for the mean-value test, number undecided)."""
     t1 = rays.t1
     t_hit, status, flags = res
-    t, h, t_end, mvf_len, side = lanes
+    t, h, t_end, mvf_len, side, shrunk = lanes
     active, mvf, undecided = lists.active, lists.mvf, lists.undecided
     f_lo, f_hi = work.f_lo, work.f_hi
     nmvf = 0
@@ -242,7 +186,7 @@ def _triage(use_mvf, rays, res, s, nact, lanes, work, lists):
         if fl != fl:
             flags[g] |= FLAG_NAN
         if fl != fl or fl > 0.0 or fh < 0.0:
-            _accept(t, t_end, h, side, t1, t_hit, status, r, g, -1 if fh < 0.0 else 1, 2.0)
+            _accept(t, t_end, h, side, shrunk, t1, t_hit, status, r, g, -1 if fh < 0.0 else 1, 2.0)
         elif use_mvf and t_end[r] - t[r] <= mvf_len[r]:
             mvf[nmvf] = j
             nmvf += 1
@@ -302,7 +246,7 @@ def _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work, lists):
     piece joins the undecided.  Returns the number undecided."""
     dirs, t0, t1 = rays.dirs, rays.t0, rays.t1
     t_hit, status, flags = res
-    t, h, t_end, mvf_len, side = lanes
+    t, h, t_end, mvf_len, side, shrunk = lanes
     active, mvf, undecided = lists.active, lists.mvf, lists.undecided
     f_val, glo, ghi, freed = work.f_val, work.glo, work.ghi, work.freed
     for q in range(nmvf):
@@ -319,7 +263,7 @@ def _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work, lists):
         else:
             mvf_len[r] *= 0.5
         if freed[q]:
-            _accept(t, t_end, h, side, t1, t_hit, status, r, g, -1 if fm < 0.0 else 1, 2.0)
+            _accept(t, t_end, h, side, shrunk, t1, t_hit, status, r, g, -1 if fm < 0.0 else 1, 2.0)
     for q in range(nmvf):
         if not freed[q]:
             undecided[nund] = mvf[q]
@@ -328,129 +272,43 @@ def _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work, lists):
 
 
 @_step
-def _halve_or_pick(eps, nund, lanes, lists):
-    """An undecided piece longer than eps is halved (the ray retries from the same t
-    with h = (t_end - t)/2); a shorter one becomes a root candidate.
+def _shrink_share(fl, fh, side):
+    """Which share of an undecided piece to try next, from F's enclosure [fl, fh] over it
+    and the side of the ray's last proven piece.  Coming from outside (side +1), F falls
+    towards the surface, so the enclosure's lower end belongs to the piece's far part:
+    the share fh / (fh - fl) of it (the part of the range above 0) is a guess at how
+    much of the piece an enclosure could still prove free; from inside, -fl / (fh - fl).
+    Taken at GUESS_SCALE and kept in [1/8, 1/2]; 1/2 (bisection) where no guess is
+    possible.  Only the cost depends on it: every piece stepped over is still proven."""
+    w = fh - fl
+    if not (w > 0.0 and w < np.inf) or side == 0:
+        return 0.5
+    share = fh / w if side > 0 else -fl / w
+    return min(max(GUESS_SCALE * share, 0.125), 0.5)
+
+
+@_step
+def _halve_or_pick(eps, guess, nund, lanes, work, lists):
+    """An undecided piece longer than eps shrinks (the ray retries from the same t): to
+    `_shrink_share` of it if `guess`, else to half, and the next proven piece keeps
+    that h instead of doubling it (`shrunk`); a shorter one becomes a root candidate.
     Returns the number of candidates."""
-    t, h, t_end = lanes.t, lanes.h, lanes.t_end
+    t, h, t_end, side, shrunk = lanes.t, lanes.h, lanes.t_end, lanes.side, lanes.shrunk
+    f_lo, f_hi = work.f_lo, work.f_hi
     active, undecided, cand = lists.active, lists.undecided, lists.cand
     ncand = 0
     for q in range(nund):
-        r = active[undecided[q]]
+        j = undecided[q]
+        r = active[j]
         if t_end[r] - t[r] <= eps:
             cand[ncand] = r
             ncand += 1
+        elif guess:
+            h[r] = (t_end[r] - t[r]) * _shrink_share(f_lo[j], f_hi[j], side[r])
+            shrunk[r] = 1
         else:
             h[r] = (t_end[r] - t[r]) * 0.5
     return ncand
-
-
-@_step
-def _points_at(rays, s, tau, cand, n, pts):
-    """pts[:, j] = o + τd of ray s + cand[j] at τ = tau[cand[j]]."""
-    origins, dirs = rays.origins, rays.dirs
-    for j in range(n):
-        r = cand[j]
-        g = s + r
-        for a in range(3):
-            pts[a, j] = origins[g, a] + tau[r] * dirs[g, a]
-
-
-@_step
-def _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand):
-    """Given F at each candidate piece's start (f_start) and end (f_val): a change of
-    side (F <= 0 is inside; NaN counts as outside) brackets a root, so the piece becomes
-    the bracket [ta, tb] and its lane stays in `cand` (compacted in place).  Otherwise
-    the piece at most touches the surface: the ray accepts it on its end's side,
-    keeping h.  A NaN value flags the ray.  Returns the number of brackets."""
-    t1 = rays.t1
-    t_hit, status, flags = res
-    t, h, t_end, mvf_len, side = lanes
-    ta, tb, fa, fb, start_inside, t_try, kept = brackets
-    f_start, f_val = work.f_start, work.f_val
-    nbr = 0
-    for j in range(ncand):
-        r = cand[j]
-        g = s + r
-        f0 = f_start[j]
-        f1 = f_val[j]
-        if f0 != f0 or f1 != f1:
-            flags[g] |= FLAG_NAN
-        if _inside(f0) != _inside(f1):
-            ta[r] = t[r]
-            tb[r] = t_end[r]
-            fa[r] = f0
-            fb[r] = f1
-            start_inside[r] = _inside(f0)
-            kept[r] = 0
-            cand[nbr] = r
-            nbr += 1
-        else:
-            _accept(t, t_end, h, side, t1, t_hit, status, r, g, -1 if _inside(f1) else 1, 1.0)
-    return nbr
-
-
-@_step
-def _secant_or_mid(ta, tb, fa, fb):
-    """The zero of the secant through (ta, fa), (tb, fb) when both values are defined
-    and differ, kept 1e-3 of the width inside the bracket (a secant hugging an end
-    tries just beside it, so that end's side closes in: a midpoint there would only
-    halve the bracket); else the midpoint."""
-    w = tb - ta
-    tm = 0.5 * (ta + tb)
-    if fa == fa and fb == fb and fa != fb:
-        ts = ta - fa * w / (fb - fa)
-        tm = min(max(ts, ta + 1e-3 * w), tb - 1e-3 * w)
-    return tm
-
-
-@_step
-def _secant_points(rays, s, nbr, brackets, work, cand):
-    """The point each bracket tries next: t_try from `_secant_or_mid`, and o + t_try·d."""
-    ta, t_try = brackets.ta, brackets.t_try
-    tb, fa, fb = brackets.tb, brackets.fa, brackets.fb
-    for j in range(nbr):
-        r = cand[j]
-        t_try[r] = _secant_or_mid(ta[r], tb[r], fa[r], fb[r])
-    _points_at(rays, s, t_try, cand, nbr, work.pts)
-
-
-@_step
-def _update_brackets(nbr, brackets, work, cand):
-    """False position with the Illinois rule: the end on F(t_try)'s side moves to t_try
-    and takes its value; when the same end stays twice in a row, its value halves, so
-    the secant cannot pin one end of a convex F.  Converges superlinearly (order ~1.44
-    per evaluation): cos x = x on [0, 1] has ta 4e-10 from the root after 8 steps,
-    where halving at every step only halved the bracket per step (see
-    tests/engine/test_march_steps.py)."""
-    ta, tb, fa, fb, start_inside, t_try, kept = brackets
-    f_val = work.f_val
-    for j in range(nbr):
-        r = cand[j]
-        fm = f_val[j]
-        if _inside(fm) == start_inside[r]:
-            ta[r] = t_try[r]
-            fa[r] = fm
-            if kept[r] == 2:
-                fb[r] *= 0.5
-            kept[r] = 2
-        else:
-            tb[r] = t_try[r]
-            fb[r] = fm
-            if kept[r] == 1:
-                fa[r] *= 0.5
-            kept[r] = 1
-
-
-@_step
-def _report_hits(res, s, nbr, brackets, cand):
-    """A refined ray hits at ta, the last point known on its starting side."""
-    t_hit, status = res.t_hit, res.status
-    ta = brackets.ta
-    for j in range(nbr):
-        r = cand[j]
-        t_hit[s + r] = ta[r]
-        status[s + r] = STATUS_HIT
 
 
 @_step
@@ -467,7 +325,7 @@ def _compact(res, s, nact, active):
 
 
 @_step
-def _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, m):
+def _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s, m):
     """March rays s..s+m-1 (m <= CHUNK) to their first root, step by step; after
     max_steps steps, the rays still marching give up (LIMIT).  Every evaluation of
     the field is here, on local arrays (see `_step`)."""
@@ -487,7 +345,7 @@ def _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, m):
     work = Work(box_lo, box_hi, lo[out], hi[out], pts, regs[out], f_start, mvf_lo, mvf_hi,
                 glo, ghi, np.zeros(CHUNK, dtype=np.bool_))
     lanes = Lanes(np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK),
-                  np.zeros(CHUNK, dtype=np.int8))
+                  np.zeros(CHUNK, dtype=np.int8), np.zeros(CHUNK, dtype=np.int8))
     brackets = Brackets(np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK),
                         np.empty(CHUNK, dtype=np.bool_), np.empty(CHUNK),
                         np.zeros(CHUNK, dtype=np.int8))
@@ -523,7 +381,7 @@ def _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, m):
             run_points(code, consts, regs, pts, nmvf)
             nund = _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work,
                                     rest_lists)
-        ncand = _halve_or_pick(eps, nund, lanes, rest_lists)
+        ncand = _halve_or_pick(eps, guess, nund, lanes, work, rest_lists)
         if ncand > 0:
             _points_at(rays, s, lanes.t, cand, ncand, pts)
             run_points(code, consts, regs, pts, ncand)
@@ -541,29 +399,33 @@ def _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, m):
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _march(tapes, rays, res, use_mvf, eps, refine, max_steps):
+def _march(tapes, rays, res, use_mvf, guess, eps, refine, max_steps):
     """`march` on the arrays, chunks of CHUNK rays in parallel."""
     n = rays.origins.shape[0]
     nchunks = (n + CHUNK - 1) // CHUNK
     for ci in numba.prange(nchunks):
         s = ci * CHUNK
-        _march_chunk(tapes, rays, res, use_mvf, eps, refine, max_steps, s, min(CHUNK, n - s))
+        _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s,
+                     min(CHUNK, n - s))
 
 
-def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, max_steps):
+def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, max_steps,
+          guess=True):
     """Find the first root of the field along each ray inside [t0, t1].
 
     value_tape: F; grad_tape: its gradient, whose bound gives the mean-value form if
     `use_mvf` (only for continuous fields).  origins, dirs: (n, 3) contiguous; t0, t1:
     (n,); eps: pieces this short are tested for a sign change; refine: false-position
     steps per bracket; max_steps: steps per chunk of CHUNK rays before the rays still
-    marching give up.  Returns t_hit (inf unless hit), status (HIT/MISS/LIMIT) and
-    flags (FLAG_NAN where the field was undefined somewhere on the ray).
+    marching give up; guess: shrink undecided pieces by `_shrink_share` (False:
+    plain bisection, the reference path of the tests).  Returns t_hit (inf unless
+    hit), status (HIT/MISS/LIMIT) and flags (FLAG_NAN where the field was undefined
+    somewhere on the ray).
     """
     n = len(origins)
     res = Results(np.empty(n), np.empty(n, dtype=np.int8), np.empty(n, dtype=np.int8))
     tapes = Tapes(value_tape.code, value_tape.consts, value_tape.nregs,
                   int(value_tape.outs[0]), grad_tape.code, grad_tape.consts, grad_tape.nregs,
                   grad_tape.outs)
-    _march(tapes, Rays(origins, dirs, t0, t1), res, use_mvf, eps, refine, max_steps)
+    _march(tapes, Rays(origins, dirs, t0, t1), res, use_mvf, guess, eps, refine, max_steps)
     return res

@@ -5,6 +5,8 @@ import itertools
 import numpy as np
 
 from fray.engine import implicit_kernels as k
+from fray.engine import implicit_roots as roots
+from fray.engine import implicit_state as state
 from fray.expr.kernels import CHUNK
 
 DOTTIE = 0.7390851332151607  # cos(x) = x
@@ -14,19 +16,19 @@ def rays_along_x(n, t1=1.0):
     o = np.zeros((n, 3))
     d = np.zeros((n, 3))
     d[:, 0] = 1.0
-    return k.Rays(o, d, np.zeros(n), np.full(n, t1))
+    return state.Rays(o, d, np.zeros(n), np.full(n, t1))
 
 
 def work():
     a2, a1 = np.zeros((3, CHUNK)), np.zeros(CHUNK)
-    return k.Work(a2, a2.copy(), a1, a1.copy(), np.zeros((3, CHUNK)), np.zeros(CHUNK),
+    return state.Work(a2, a2.copy(), a1, a1.copy(), np.zeros((3, CHUNK)), np.zeros(CHUNK),
                   a1.copy(), a2.copy(), a2.copy(), np.zeros((4, CHUNK)), np.zeros((4, CHUNK)),
                   np.zeros(CHUNK, dtype=np.bool_))
 
 
 def brackets(ta, tb, fa, fb):
     n = len(ta)
-    b = k.Brackets(np.zeros(CHUNK), np.zeros(CHUNK), np.zeros(CHUNK), np.zeros(CHUNK),
+    b = roots.Brackets(np.zeros(CHUNK), np.zeros(CHUNK), np.zeros(CHUNK), np.zeros(CHUNK),
                    np.zeros(CHUNK, dtype=np.bool_), np.zeros(CHUNK),
                    np.zeros(CHUNK, dtype=np.int8))
     b.ta[:n], b.tb[:n], b.fa[:n], b.fb[:n] = ta, tb, fa, fb
@@ -35,11 +37,11 @@ def brackets(ta, tb, fa, fb):
 
 
 def test_secant_or_mid():
-    assert k._secant_or_mid(0.0, 1.0, -1.0, 3.0) == 0.25  # a line's root, exactly
-    assert k._secant_or_mid(0.0, 1.0, np.nan, 3.0) == 0.5  # undefined end: bisect
-    assert k._secant_or_mid(0.0, 1.0, -1e-9, 1.0) == 1e-3  # secant hugs an end: beside it
-    assert k._secant_or_mid(0.0, 1.0, -1.0, 1e-9) == 1.0 - 1e-3
-    assert k._secant_or_mid(0.0, 1.0, 2.0, 2.0) == 0.5  # flat: bisect
+    assert roots._secant_or_mid(0.0, 1.0, -1.0, 3.0) == 0.25  # a line's root, exactly
+    assert roots._secant_or_mid(0.0, 1.0, np.nan, 3.0) == 0.5  # undefined end: bisect
+    assert roots._secant_or_mid(0.0, 1.0, -1e-9, 1.0) == 1e-3  # secant hugs an end: beside it
+    assert roots._secant_or_mid(0.0, 1.0, -1.0, 1e-9) == 1.0 - 1e-3
+    assert roots._secant_or_mid(0.0, 1.0, 2.0, 2.0) == 0.5  # flat: bisect
 
 
 def _false_position(fields, lo, hi, steps):
@@ -50,9 +52,9 @@ def _false_position(fields, lo, hi, steps):
     w = work()
     cand = np.arange(CHUNK, dtype=np.int64)
     for _ in range(steps):
-        k._secant_points(rays, 0, n, br, w, cand)
+        roots._secant_points(rays, 0, n, br, w, cand)
         w.f_val[:n] = [f(x) for f, x in zip(fields, w.pts[0, :n], strict=True)]
-        k._update_brackets(n, br, w, cand)
+        roots._update_brackets(n, br, w, cand)
     return br
 
 
@@ -102,26 +104,45 @@ def test_slope_bound_is_the_exact_range_of_the_directional_derivative():
 
 
 def test_accept_steps_on_or_reports_a_flip_between_proven_pieces():
-    t, t_end, h = np.array([0.2, 0.2, 0.9]), np.array([0.4, 0.4, 1.0]), np.full(3, 0.2)
-    side = np.array([1, -1, 1], dtype=np.int8)
-    t1 = np.ones(3)
-    t_hit, status = np.full(3, np.inf), np.zeros(3, dtype=np.int8)
-    for r in range(3):
-        k._accept(t, t_end, h, side, t1, t_hit, status, r, r, 1, 2.0)
+    t, t_end, h = np.array([0.2, 0.2, 0.9, 0.2]), np.array([0.4, 0.4, 1.0, 0.4]), np.full(4, 0.2)
+    side = np.array([1, -1, 1, 1], dtype=np.int8)
+    shrunk = np.array([0, 0, 0, 1], dtype=np.int8)
+    t1 = np.ones(4)
+    t_hit, status = np.full(4, np.inf), np.zeros(4, dtype=np.int8)
+    for r in range(4):
+        state._accept(t, t_end, h, side, shrunk, t1, t_hit, status, r, r, 1, 2.0)
     # same side: steps on, h doubles; other side: the crossing is at the piece's start;
-    # reaching t1: a miss
-    assert t[0] == 0.4 and h[0] == 0.4 and status[0] == k.STATUS_ACTIVE
-    assert t_hit[1] == 0.2 and status[1] == k.STATUS_HIT
-    assert t[2] == 1.0 and status[2] == k.STATUS_MISS
+    # reaching t1: a miss; right after h shrank: steps on, h kept (once)
+    assert t[0] == 0.4 and h[0] == 0.4 and status[0] == state.STATUS_ACTIVE
+    assert t_hit[1] == 0.2 and status[1] == state.STATUS_HIT
+    assert t[2] == 1.0 and status[2] == state.STATUS_MISS
+    assert t[3] == 0.4 and h[3] == 0.2 and shrunk[3] == 0 and status[3] == state.STATUS_ACTIVE
+
+
+def test_shrink_share_guesses_the_provable_share_within_bounds():
+    """From outside, the share of the enclosure above 0 (scaled), from inside the share
+    below; bisection where the enclosure or the side gives no guess; always in
+    [1/8, 1/2], so a piece shrinks at least by half and at most eightfold."""
+    s = k.GUESS_SCALE
+    assert k._shrink_share(-1.0, 3.0, 1) == min(max(s * 0.75, 0.125), 0.5)
+    assert k._shrink_share(-3.0, 1.0, -1) == min(max(s * 0.75, 0.125), 0.5)
+    assert k._shrink_share(-1.0, 1e-9, 1) == 0.125
+    for fl, fh, side in ((-1.0, 3.0, 0), (-np.inf, 1.0, 1), (-1.0, np.inf, -1), (0.0, 0.0, 1)):
+        assert k._shrink_share(fl, fh, side) == 0.5
+    rng = np.random.default_rng(5)
+    for fl, fh in zip(-rng.exponential(size=40), rng.exponential(size=40), strict=True):
+        for side in (-1, 1):
+            assert 0.125 <= k._shrink_share(fl, fh, side) <= 0.5
 
 
 def test_piece_boxes_hold_the_piece():
     rng = np.random.default_rng(4)
     n = 20
     d = rng.normal(size=(n, 3))
-    rays = k.Rays(rng.normal(size=(n, 3)), d, np.zeros(n), np.full(n, 2.0))
-    lanes = k.Lanes(rng.uniform(0, 1.5, CHUNK), rng.uniform(0, 1, CHUNK), np.zeros(CHUNK),
-                    np.zeros(CHUNK), np.zeros(CHUNK, dtype=np.int8))
+    rays = state.Rays(rng.normal(size=(n, 3)), d, np.zeros(n), np.full(n, 2.0))
+    lanes = state.Lanes(rng.uniform(0, 1.5, CHUNK), rng.uniform(0, 1, CHUNK), np.zeros(CHUNK),
+                        np.zeros(CHUNK), np.zeros(CHUNK, dtype=np.int8),
+                        np.zeros(CHUNK, dtype=np.int8))
     w = work()
     active = np.arange(CHUNK, dtype=np.int64)
     k._piece_boxes(rays, 0, n, lanes, w, active)

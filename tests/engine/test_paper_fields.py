@@ -2,8 +2,10 @@
 
 The reference walks every ray in tiny fixed steps (no intervals, no step control),
 brackets the first sign change and bisects it; where it disagrees with the tracer on
-hit/miss it is rerun ten times finer on those rays, so thin grazing hits are judged
-by a denser reference, never by the tracer itself.
+hit/miss it is rerun ten times finer on those rays, then ten times finer again, so
+thin grazing hits (a chord of 3e-5 on the screw, below the tracer's eps, which some
+partitions of the ray catch) are judged by a denser reference, never by the tracer
+itself.
 """
 
 import numpy as np
@@ -60,10 +62,11 @@ def test_paper_field_matches_brute_force(name):
     stats = TraceStats()
     t = surf.intersect(o, d, np.inf, stats)
     ref = _brute(surf, o, d, step=4e-3)
-    with np.errstate(invalid="ignore"):  # inf - inf where both miss
-        differ = (np.isfinite(t) != np.isfinite(ref)) | (np.abs(t - ref) > 1e-3)
-    if differ.any():  # judge disagreements by a reference ten times denser
-        ref[differ] = _brute(surf, o[differ], d[differ], step=4e-4)
+    for step in (4e-4, 4e-5):  # judge disagreements by a reference ten times denser
+        with np.errstate(invalid="ignore"):  # inf - inf where both miss
+            differ = (np.isfinite(t) != np.isfinite(ref)) | (np.abs(t - ref) > 1e-3)
+        if differ.any():
+            ref[differ] = _brute(surf, o[differ], d[differ], step=step)
     assert stats.step_limit == 0
     assert np.array_equal(np.isfinite(t), np.isfinite(ref)), \
         f"{np.count_nonzero(np.isfinite(t) != np.isfinite(ref))} pixels disagree on hit/miss"

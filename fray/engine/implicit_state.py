@@ -1,0 +1,96 @@
+"""numba: the interval marcher's state, and the one rule that moves a ray on.
+
+A ray marches in pieces [t, t + h] (see `implicit_kernels`); this module holds what
+every step of it shares: the state tuples, which side of the surface a value is on
+(`_inside`), and `_accept`, which steps a ray over a piece proven to lie on one side.
+The bracket and root steps (`implicit_roots`) and the enclosure steps
+(`implicit_kernels`) both build on it.
+"""
+
+from collections import namedtuple
+
+import numba
+
+__all__ = ["STATUS_ACTIVE", "STATUS_HIT", "STATUS_MISS", "STATUS_LIMIT", "FLAG_NAN", "Lanes",
+           "Work", "Lists", "Tapes", "Rays", "Results"]
+
+STATUS_ACTIVE = 0
+STATUS_HIT = 1
+STATUS_MISS = 2
+STATUS_LIMIT = 3
+FLAG_NAN = 1
+
+# The marcher's state, per chunk.  "Lane" r is ray s + r of the chunk starting at s;
+# "slot" j is a position in the list being processed (slot j of the active list holds
+# lane active[j]); the interpreters read and write by slot.
+
+# Per lane, kept from step to step.
+#   t        start of the ray's current piece (all of [t0, t] is proven free)
+#   h        length of the next piece to try
+#   t_end    end of the current piece: min(t + h, t1)
+#   mvf_len  pieces no longer than this try the mean-value form (adapted per ray)
+#   side     side of the last proven piece: +1 outside, -1 inside, 0 none yet
+#   shrunk   1 if the last piece tried was undecided and h shrank: the next proven
+#            piece keeps h instead of doubling it (the surface is near)
+Lanes = namedtuple("Lanes", "t h t_end mvf_len side shrunk")
+
+# Per slot, rewritten by every step.
+#   box_lo, box_hi (3, CHUNK)       bounding box of slot j's piece
+#   f_lo, f_hi     (CHUNK,)         F's enclosure over box j (rows of the interval registers)
+#   pts            (3, CHUNK)       points handed to the point interpreter
+#   f_val          (CHUNK,)         F at pts[:, j] (a row of the point registers)
+#   f_start        (CHUNK,)         F at the start of candidate j's piece
+#   mvf_lo, mvf_hi (3, CHUNK)       boxes of the pieces under the mean-value test
+#   glo, ghi       (gnregs, CHUNK)  gradient tape's interval registers over those boxes
+#   freed          (CHUNK,)         the mean-value form proved slot q's piece free
+Work = namedtuple("Work", "box_lo box_hi f_lo f_hi pts f_val f_start mvf_lo mvf_hi glo ghi "
+                          "freed")
+
+# Index lists, each a (CHUNK,) int64 array whose first n entries count.
+#   active     lanes still marching
+#   mvf        slots of `active` whose piece goes to the mean-value test
+#   undecided  slots of `active` whose piece may hold a surface
+#   cand       lanes whose undecided piece is no longer than eps; after
+#              `_find_brackets`, its first entries are the lanes with a bracket
+Lists = namedtuple("Lists", "active mvf undecided cand")
+
+# The field's tapes, the rays and the results, as `march` hands them to the kernel.
+#   code, consts, nregs, out      value tape, its register count, the register of F
+#   gcode, gconsts, gnregs, gouts gradient tape; gouts: registers of dF/dx, dF/dy, dF/dz
+#   origins, dirs (n, 3), t0, t1 (n,): rays and the segments searched
+#   t_hit, status, flags (n,): the results
+Tapes = namedtuple("Tapes", "code consts nregs out gcode gconsts gnregs gouts")
+Rays = namedtuple("Rays", "origins dirs t0 t1")
+Results = namedtuple("Results", "t_hit status flags")
+
+# All the marcher's functions are plain numba functions, which LLVM inlines.  The steps
+# take the state tuples, unpack them before their loops and call no tape interpreter:
+# those calls sit in `_march_chunk`, on its own local arrays.  Numba counts references
+# to arrays atomically, and could not drop the counts of arrays taken out of a tuple and
+# live across a call that may raise (an interpreter), nor of arrays handed to an
+# inline="always" function inside a loop: a split built either way was 15-20% slower.
+_step = numba.njit(cache=True, error_model="numpy")
+
+
+@_step
+def _inside(f):
+    return f <= 0.0  # NaN is outside
+
+
+@_step
+def _accept(t, t_end, h, side, shrunk, t1, t_hit, status, r, g, side_new, grow):
+    """Step over a piece proven to lie on one side (+1 outside, -1 inside): t moves to
+    its end and h scales by `grow` (by 1 right after h shrank); past t1 the ray misses.
+    If the last proven piece lay on the other side, the crossing sits on the piece's
+    start: a hit (rounding can put a root exactly between two proven pieces).  Arrays
+    as in `Lanes`, `Rays` and `Results`; lane r is ray g."""
+    if side[r] != 0 and side_new != side[r]:
+        t_hit[g] = t[r]
+        status[g] = STATUS_HIT
+        return
+    side[r] = side_new
+    t[r] = t_end[r]
+    h[r] *= 1.0 if shrunk[r] else grow  # a select, no branch: keeps `_accept` small
+    shrunk[r] = 0  # enough for LLVM to inline it into its four callers
+    if t[r] >= t1[g]:
+        status[g] = STATUS_MISS
