@@ -40,6 +40,9 @@ def add_parsers(sub, debug):
     r.add_argument("--threads", type=positive(int), default=None)
     r.add_argument("--integrator", choices=_integrators(), default=None,
                    help="how radiance is computed (default: the scene's, else whitted)")
+    r.add_argument("--sampler", choices=("sobol", "independent"), default=None,
+                   help="the path integrator's random numbers (default: the scene's, else "
+                        "sobol: low-discrepancy; independent: a hash per dimension)")
     r.add_argument("--denoise", action="store_true",
                    help="denoise the beauty with Open Image Denoise (the noisy one is kept "
                         "as the EXR layer noisy)")
@@ -154,6 +157,10 @@ def _load(args):
     except SceneError as e:
         raise CliError(str(e)) from e
     _check_memory(scene, args.width, args.height, args.spp)
+    if getattr(args, "sampler", None):
+        from dataclasses import replace
+
+        scene = replace(scene, sampler=args.sampler)
     return scene, path, out
 
 

@@ -6,14 +6,16 @@ nogil: the renderer runs it chunk by chunk on the accelerator's threads, the one
 run Embree, rather than on numba's OpenMP threads, so that two thread pools do not take
 turns on the same cores (and OpenMP workers, which spin-wait after each parallel loop
 unless OMP_WAIT_POLICY is passive, cannot slow the Embree calls that follow). Random
-numbers come from `rng.uniform(seed, pixel, sample, dim)`, so the image does not depend
-on the thread count or on how the rays are chunked.
+numbers come from `rng.uniform(seed, pixel, sample, dim)` or, for the camera's jitter,
+the sampler the integrator draws from (`sampler.draw2`, keyed alike), so the image does
+not depend on the thread count or on how the rays are chunked.
 """
 
 import numba
 
 from .layout import DIM_PIXEL, MAT_COLOR
 from .rng import uniform
+from .sampler import INDEPENDENT, draw2
 from .vecmath import add, dot, face_forward, length, neg, normalize, scale, store3, sub
 
 __all__ = ["camera_rays", "add_sky", "first_hit_aovs", "strata_rays", "contrast",
@@ -58,10 +60,11 @@ def shading_frame(ns, ng, v):
 
 
 @numba.njit(cache=True, nogil=True)
-def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs):
-    """Unit directions of samples a..b: through pixels (row-major index), `spp` jittered
-    samples each (none at spp=1). All start at the eye, which the caller broadcasts
-    rather than storing n copies."""
+def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs,
+                sampler=INDEPENDENT):
+    """Unit directions of samples a..b: through pixels (row-major index), `spp` samples
+    each jittered by `sampler`'s pair DIM_PIXEL (none at spp=1). All start at the eye,
+    which the caller broadcasts rather than storing n copies."""
     aspect = width / height
     r = (right[0], right[1], right[2])
     u = (up[0], up[1], up[2])
@@ -79,8 +82,7 @@ def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed
             jx = 0.5
             jy = 0.5
         else:
-            jx = uniform(seed, p, s, DIM_PIXEL)
-            jy = uniform(seed, p, s, DIM_PIXEL + 1)
+            jx, jy = draw2(sampler, seed, p, s, DIM_PIXEL)
         sx = (2.0 * (px + jx) / width - 1.0) * tan_half * aspect
         sy = (1.0 - 2.0 * (py + jy) / height) * tan_half
         d = add(add(f, scale(r, sx)), scale(u, sy))

@@ -84,10 +84,12 @@ DIM_PIXEL = 0  # the camera's jitter within the pixel: 2 dimensions
 DIM_INTEGRATOR = 2  # an integrator's first dimension of each bounce
 DIM_STRIDE = 4096  # dimensions per bounce: bounce b draws from b * DIM_STRIDE + ...
 
-# -- the path integrator's dimensions within a bounce (one per decision) -----------------
-DIM_PATH_LIGHT = DIM_INTEGRATOR  # which light next-event estimation samples
-DIM_PATH_LIGHT_POINT = DIM_INTEGRATOR + 1  # the point or direction on it: 2 dimensions
-DIM_PATH_LOBE = DIM_INTEGRATOR + 3  # which BSDF lobe
-DIM_PATH_FRESNEL = DIM_INTEGRATOR + 4  # coat / dielectric: reflect or not
-DIM_PATH_DIRECTION = DIM_INTEGRATOR + 5  # the lobe's direction: 2 dimensions
-DIM_PATH_ROULETTE = DIM_INTEGRATOR + 7  # Russian roulette
+# -- the path integrator's dimensions within a bounce: pairs (2q, 2q + 1) from DIM_PIXEL on
+# are the 2D points of `sampler.SOBOL`, so each 2D decision takes one pair and two 1D
+# decisions share one (DIM_PIXEL and DIM_INTEGRATOR are even, as is DIM_STRIDE)
+DIM_PATH_LIGHT_POINT = DIM_INTEGRATOR  # the point or direction on the light: a pair
+DIM_PATH_DIRECTION = DIM_INTEGRATOR + 2  # the lobe's direction: a pair
+DIM_PATH_LIGHT = DIM_INTEGRATOR + 4  # which light next-event estimation samples (pair x)
+DIM_PATH_ROULETTE = DIM_INTEGRATOR + 5  # Russian roulette (pair y)
+DIM_PATH_LOBE = DIM_INTEGRATOR + 6  # which BSDF lobe (pair x)
+DIM_PATH_FRESNEL = DIM_INTEGRATOR + 7  # coat / dielectric: reflect or not (pair y)

@@ -23,6 +23,7 @@ from .image import Image
 from .implicit import TraceStats
 from .integrators import get_integrator
 from .kernels import camera_rays, first_hit_aovs, strata_rays
+from .sampler import INDEPENDENT, code, used
 from .texturing import textured_albedo
 from .tracer import closest_hit
 
@@ -74,10 +75,11 @@ def _window(region, width, height, pad):
                  min(height, y1 + pad))
 
 
-def render_band(band: Band, integrator, width, height, grid=0):
+def render_band(band: Band, integrator, width, height, grid=0, sampler=INDEPENDENT):
     """(radiance (n, 3), first hits) of the band's n = len(pixels) * spp samples: camera
-    rays, their closest hits, and the integrator's radiance for them. With `grid` > 0
-    (adaptive anti-aliasing, spp = grid**2) the samples are stratified on that grid."""
+    rays (jittered by `sampler`, a `sampler` code), their closest hits, and the
+    integrator's radiance for them. With `grid` > 0 (adaptive anti-aliasing, spp =
+    grid**2) the samples are stratified on that grid."""
     camera = band.scene.camera
     eye, right, up, fwd = camera.basis()
     tan_half = np.tan(np.radians(camera.fov) / 2)
@@ -89,7 +91,7 @@ def render_band(band: Band, integrator, width, height, grid=0):
                   grid, band.seed, dirs)
     else:
         band.each(camera_rays, n, right, up, fwd, tan_half, width, height, band.pixels,
-                  band.spp, band.seed, dirs)
+                  band.spp, band.seed, dirs, sampler)
     first = closest_hit(band.built, origins, dirs, np.inf, band.stats)
     return integrator(band, origins, dirs, first), first
 
@@ -120,6 +122,8 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
         return (wy0 + local // tw) * width + wx0 + local % tw
     integrator = scene.integrator if integrator is None else integrator
     shade = get_integrator(integrator)
+    sampler = used(scene, integrator)
+    sampler_code = code(sampler)
     start = time.perf_counter()
     if threads is not None:
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
@@ -140,7 +144,7 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
             r1 = min(th, r0 + rows_per_band)
             local = np.arange(r0 * tw, r1 * tw, dtype=np.int64)
             band = Band(built, scene, image_pixels(local), spp, seed, stats)
-            rad, first = render_band(band, shade, width, height)
+            rad, first = render_band(band, shade, width, height, sampler=sampler_code)
             beauty[local] = rad if spp == 1 else rad.reshape(-1, spp, 3).mean(axis=1)
             band.each(first_hit_aovs, len(local), local, spp, first.obj, first.t,
                       first.normal, built.materials, alpha, depth, normal, albedo, object_id)
@@ -160,7 +164,7 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     elapsed = time.perf_counter() - start
     meta = {
         "renderer": f"fray {__version__}", "integrator": integrator,
-        "max_depth": scene.max_depth, "spp": spp, "seed": seed,
+        "max_depth": scene.max_depth, "spp": spp, "seed": seed, "sampler": sampler,
         "render_time": round(elapsed, 4), "scene": scene_path or "",
         "rows_done": done_rows, "step_limit_rays": stats.step_limit,
         "nan_rays": stats.nan_rays,

@@ -39,6 +39,9 @@ class Scene:
     ambient: tuple = (0.1, 0.1, 0.1)
     max_depth: int = 5
     integrator: str = "whitted"  # what `fray render` uses when not told (--integrator)
+    # the path integrator's random numbers: "sobol" (low-discrepancy) or "independent"
+    # (--sampler); Whitted always draws independent ones
+    sampler: str = "sobol"
 
     def __post_init__(self):
         if not isinstance(self.camera, Camera):
@@ -67,3 +70,6 @@ class Scene:
         if not isinstance(self.integrator, str):
             raise TypeError(f"Scene integrator must be a name such as 'path', "
                             f"got {type(self.integrator).__name__}")
+        if self.sampler not in ("sobol", "independent"):
+            raise ValueError(f"Scene sampler must be 'sobol' or 'independent', "
+                             f"got {self.sampler!r}")

@@ -109,8 +109,10 @@ def test_emissive_implicit_seen_directly():
         (0.25, 0.5, 2.0), (on.sum(), 3)), rtol=1e-6)
 
 
-def test_deterministic_across_threads_and_seeded():
-    """Every feature at once; the image is bit-identical for 1 and 2 threads."""
+@pytest.mark.parametrize("sampler", ["sobol", "independent"])
+def test_deterministic_across_threads_and_seeded(sampler):
+    """Every feature at once; the image is bit-identical for 1 and 2 threads, with either
+    sampler."""
     mats = [fray.Material(color=(0.7, 0.6, 0.5)), fray.glass(), fray.metal(),
             fray.plastic(), fray.Material(color=(0.2, 0.2, 0.2), emission=(2.0, 1.0, 0.5))]
     objs = [fray.obj(plane(), mats[0])]
@@ -121,13 +123,15 @@ def test_deterministic_across_threads_and_seeded():
               fray.rect_light((-1, 2.5, -1), (1, 0, 0), (0, 0, 1), intensity=2.0),
               fray.directional_light((0.3, -1, -0.2), intensity=0.5)]
     scene = fray.Scene(fray.look_at((0, 1.5, 5), (0, 0.5, 0)), objs, lights=lights,
-                       max_depth=6)
+                       max_depth=6, sampler=sampler)
     one = fray.render(scene, 24, 16, spp=4, seed=5, threads=1, integrator="path")
     two = fray.render(scene, 24, 16, spp=4, seed=5, threads=2, integrator="path")
     np.testing.assert_array_equal(one.beauty, two.beauty)
     assert np.isfinite(one.beauty).all() and one.beauty.max() > 0
     other = fray.render(scene, 24, 16, spp=4, seed=6, threads=2, integrator="path")
     assert not np.array_equal(one.beauty, other.beauty)
+    assert one.metadata["sampler"] == sampler
+    assert fray.render(scene, 8, 6, threads=1).metadata["sampler"] == "independent"  # Whitted
 
 
 def test_light_power_picks():
@@ -196,11 +200,17 @@ def ball_scene(tmp_path, shape="fray.geometry.primitives.sphere()"):
 
 
 def test_cli_integrator_path(tmp_path):
-    """`fray render --integrator path` renders with it and records it in the EXR."""
+    """`fray render --integrator path` renders with it and records it and its sampler
+    (--sampler, default the scene's: sobol) in the EXR."""
     from fray.cli import main
 
     scene = ball_scene(tmp_path)
     out = tmp_path / "ball.exr"
     assert main(["render", str(scene), "-o", str(out), "-W", "8", "-H", "6", "--quiet",
                  "--integrator", "path"]) == 0
-    assert fray.Image.load(out).metadata["integrator"] == "path"
+    meta = fray.Image.load(out).metadata
+    assert meta["integrator"] == "path" and meta["sampler"] == "sobol"
+    other = tmp_path / "other.exr"
+    assert main(["render", str(scene), "-o", str(other), "-W", "8", "-H", "6", "--quiet",
+                 "--integrator", "path", "--sampler", "independent"]) == 0
+    assert fray.Image.load(other).metadata["sampler"] == "independent"

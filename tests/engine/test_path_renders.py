@@ -84,8 +84,10 @@ def test_rough_scene_matches_reference():
 @pytest.mark.parametrize("change", [{"gold_roughness": 0.2}, {"glass_roughness": 0.6}])
 def test_the_z_test_sees_a_change_of_roughness(change):
     """The same test rejects the scene with one roughness changed: it has power (measured
-    at seeds 3, 4: 0.992, 0.994 and 0.979, 0.982 of the pixels pass; the noisier glass
-    hides changes to 0.1 or 0)."""
+    at seeds 3, 4 with the Sobol sampler: 0.9936, 0.9942 and 0.986, 0.983 of the pixels
+    pass, the unchanged scene 0.9994, 0.9988; the noisier glass hides changes to 0.1 or
+    0). The reference's variance is the independent sampler's: Sobol's is lower, so the
+    test is conservative for it."""
     if UPDATE:
         pytest.skip("updating references")
     mean, var = _reference()

@@ -36,6 +36,7 @@ from ..layout import (
     LIGHT_SPOT,
     TRI_WIDTH,
 )
+from ..sampler import code
 from ..texturing import hit_materials
 from ..tracer import closest_hit
 from .path_kernels import (
@@ -125,6 +126,7 @@ def radiance(band, origins, dirs, first):
     albedo and normal of each path's first non-delta vertex go to band.aovs."""
     built, scene = band.built, band.scene
     pixels, spp, seed, stats = band.pixels, band.spp, band.seed, band.stats
+    sampler = code(scene.sampler)  # the driver jittered the camera rays with it too
     n = len(dirs)
     origins = np.ascontiguousarray(origins)  # one array type for every bounce: one compile
     rad = np.zeros((n, 3))
@@ -173,14 +175,14 @@ def radiance(band, origins, dirs, first):
             so, sd, st, srgb = np.empty((m, 3)), np.empty((m, 3)), np.empty(m), np.empty((m, 3))
             band.each(direct_light, m, idx, row, h.position, shading, h.geo_normal, dirs,
                       h.offset, table, lights, tris, env, cdf, pick, sample_id, pixels,
-                      spp, seed, depth, beta, so, sd, st, srgb)
+                      spp, seed, sampler, depth, beta, so, sd, st, srgb)
             vis = _visible(built, so, sd, st, stats)
             band.each(add_direct, m, rad, sample_id, idx, srgb, vis)
         no, nd, nb = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         ne, npdf = np.empty(m), np.empty(m)
         ndelta, alive = np.empty(m, dtype=bool), np.empty(m, dtype=bool)
         band.each(scatter, m, idx, row, h.position, shading, h.geo_normal, dirs, h.offset,
-                  table, beta, eta, sample_id, pixels, spp, seed, depth, ROULETTE_DEPTH,
+                  table, beta, eta, sample_id, pixels, spp, seed, sampler, depth, ROULETTE_DEPTH,
                   no, nd, nb, ne, npdf, ndelta, alive)
         live_id = np.empty(m, dtype=np.int64)
         k = compact(alive, idx, sample_id, live_id, no, nd, nb, ne, npdf, ndelta)

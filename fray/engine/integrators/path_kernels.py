@@ -14,8 +14,9 @@ its triangles (`_sample_mesh`), so a BSDF hit's pdf needs only its distance and 
 The environment map (LIGHT_ENV) is sampled by `envmap_kernels.env_sample`.
 
 Every kernel is nogil over items a..b, writes only its items' own outputs (each path
-has one ray: nothing is shared), and draws random numbers from `rng.uniform` keyed by
-the image pixel, sample and a per-bounce dimension from `layout` (DIM_PATH_*).
+has one ray: nothing is shared), and draws random numbers from the render's sampler
+(`sampler.draw`, `draw2`: the scene's, Sobol by default) keyed by the image pixel, sample
+and a per-bounce dimension from `layout` (DIM_PATH_*, 2D decisions on the sampler's pairs).
 """
 
 import math
@@ -26,7 +27,6 @@ import numpy as np
 from ..envmap_kernels import env_pdf, env_radiance, env_sample
 from ..layout import (
     DIM_PATH_DIRECTION,
-    DIM_PATH_FRESNEL,
     DIM_PATH_LIGHT,
     DIM_PATH_LIGHT_POINT,
     DIM_PATH_LOBE,
@@ -56,7 +56,7 @@ from ..layout import (
     TRI_V0,
 )
 from ..light_kernels import spot_profile
-from ..rng import uniform
+from ..sampler import draw, draw2
 from ..vecmath import add, cross, div, dot, face_forward, length, load3, neg, scale, store3, sub
 from .bsdf_kernels import evaluate, frame, nondelta, sample
 
@@ -322,8 +322,8 @@ def _pick_light(cdf, u):
 
 @numba.njit(cache=True, nogil=True)
 def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, lights,
-                 tris, env, cdf, pick, sample_id, pixels, spp, seed, bounce, beta, s_orig,
-                 s_dir, s_tmax, s_rgb):
+                 tris, env, cdf, pick, sample_id, pixels, spp, seed, sampler, bounce, beta,
+                 s_orig, s_dir, s_tmax, s_rgb):
     """Next-event estimation for hit rays idx[i], i in a..b: one light chosen by power
     (cdf, pick), one point on it, and the shadow ray plus the unshadowed contribution
     beta * f cos L / p (power-heuristic weighted for area lights), written at i; tmax 0
@@ -344,9 +344,8 @@ def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, material
         pixel = pixels[sample_id[r] // spp]
         smp = sample_id[r] % spp
         dim = bounce * DIM_STRIDE
-        li = _pick_light(cdf, uniform(seed, pixel, smp, dim + DIM_PATH_LIGHT))
-        u1 = uniform(seed, pixel, smp, dim + DIM_PATH_LIGHT_POINT)
-        u2 = uniform(seed, pixel, smp, dim + DIM_PATH_LIGHT_POINT + 1)
+        li = _pick_light(cdf, draw(sampler, seed, pixel, smp, dim + DIM_PATH_LIGHT))
+        u1, u2 = draw2(sampler, seed, pixel, smp, dim + DIM_PATH_LIGHT_POINT)
         p = load3(pos, r, 0)
         wi, dist, le, pdf_l, delta = _sample_light(lights, li, tris, env, p, u1, u2)
         if pdf_l <= 0.0:
@@ -380,8 +379,8 @@ def add_direct(a, b, radiance, sample_id, idx, s_rgb, visible):
 
 @numba.njit(cache=True, nogil=True)
 def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, beta,
-            eta_scale, sample_id, pixels, spp, seed, bounce, roulette_depth, o_orig, o_dir,
-            o_beta, o_eta, o_pdf, o_delta, alive):
+            eta_scale, sample_id, pixels, spp, seed, sampler, bounce, roulette_depth, o_orig,
+            o_dir, o_beta, o_eta, o_pdf, o_delta, alive):
     """The BSDF-sampled continuation of hit rays idx[i], i in a..b, written at i: origin
     (offset to the side wi leaves by), direction, throughput, eta scale, pdf and delta
     flag; alive[i] False where the path ends (absorbed, or lost at Russian roulette,
@@ -398,19 +397,17 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, be
         pixel = pixels[sample_id[r] // spp]
         smp = sample_id[r] % spp
         dim = bounce * DIM_STRIDE
-        wi, wgt, pdf, delta, eta2 = sample(
-            materials, m, d, n, ng, entering,
-            uniform(seed, pixel, smp, dim + DIM_PATH_LOBE),
-            uniform(seed, pixel, smp, dim + DIM_PATH_FRESNEL),
-            uniform(seed, pixel, smp, dim + DIM_PATH_DIRECTION),
-            uniform(seed, pixel, smp, dim + DIM_PATH_DIRECTION + 1))
+        u_lobe, u_fresnel = draw2(sampler, seed, pixel, smp, dim + DIM_PATH_LOBE)
+        u1, u2 = draw2(sampler, seed, pixel, smp, dim + DIM_PATH_DIRECTION)
+        wi, wgt, pdf, delta, eta2 = sample(materials, m, d, n, ng, entering, u_lobe,
+                                           u_fresnel, u1, u2)
         nb = (beta[r, 0] * wgt[0], beta[r, 1] * wgt[1], beta[r, 2] * wgt[2])
         ne = eta_scale[r] * eta2
         top = max(nb[0], max(nb[1], nb[2]))
         live = top > 0.0
         if live and bounce >= roulette_depth:
             q = min(top * ne, ROULETTE_CAP)
-            if uniform(seed, pixel, smp, dim + DIM_PATH_ROULETTE) >= q:
+            if draw(sampler, seed, pixel, smp, dim + DIM_PATH_ROULETTE) >= q:
                 live = False
             else:
                 nb = scale(nb, 1.0 / q)
