@@ -2,19 +2,23 @@
 
 The scene (issue 15): three diffuse spheres on a diffuse floor (a 20 x 20 quad) under a
 2 x 2 rectangle light of radiance 10, black background, 640x480, path tracing with
-fray max_depth 5 (= Mitsuba's 6: Mitsuba counts the camera segment), box pixel filter,
-independent random samples in both. Against a Mitsuba 2048-spp reference it prints, at
+fray max_depth 5 (= Mitsuba's 6: Mitsuba counts the camera segment), box pixel filter.
+Each renderer runs with each of its samplers named (--fray-samplers, default sobol and
+independent; --mitsuba-samplers, default independent, Mitsuba's default, and ldsampler,
+its (0, 2)-sequence, the like of fray's sobol). Against a Mitsuba 2048-spp reference
+(independent sampler) it prints, at
 equal wall time (1) of the render call alone and (2) of the whole process (start to
 image in memory: imports, scene load, JIT / numba cache, render), the mean HDR-FLIP
 (`flip_evaluator.evaluate(ref, test, "HDR")`) and relMSE (mean (x - ref)^2 /
 (ref^2 + 1e-2)) of each renderer's image, raw and after the same OIDN pass (HDR,
 albedo + normal guides from each renderer's own AOVs; `fray.engine.denoise.denoise`).
 
-Mitsuba renders `--mitsuba-spp` (default 16) samples; fray's samples per pixel for each
-equal-time budget start from a linear fit of its time against spp (two calibration
-runs), then step by one sample up or down (the load of a shared machine drifts): the
-largest that ran within the budget (+5 %) is kept. Every timed run is a fresh process with
-warm caches (numba's, Dr.Jit's kernel cache): a warm-up run of each comes first, and
+Mitsuba renders `--mitsuba-spp` (default 16) samples; the budgets are the times of its
+first sampler's run. fray's samples per pixel for each equal-time budget start from a
+linear fit of its time against spp (two calibration runs per sampler), then step by one
+sample up or down (the load of a shared machine drifts): the largest that ran within the
+budget (+5 %) is kept. Every timed run is a fresh process with warm caches (numba's,
+Dr.Jit's kernel cache): a warm-up run of each comes first, and
 each configuration runs twice, the faster counting.
 
 Mitsuba and flip-evaluator live in their own venv (FRAY_MITSUBA_PYTHON, default
@@ -68,7 +72,7 @@ d = {"type": "scene",
                 "to_world": T().look_at(origin=a["eye"], target=a["target"], up=[0, 1, 0]),
                 "film": {"type": "hdrfilm", "width": a["w"], "height": a["h"],
                          "rfilter": {"type": "box"}},
-                "sampler": {"type": "independent", "sample_count": a["spp"]}},
+                "sampler": {"type": a["sampler"], "sample_count": a["spp"]}},
      "floor": {"type": "rectangle", "to_world": T().rotate([1, 0, 0], -90).scale(a["floor"]),
                "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb",
                                                            "value": a["floor_rgb"]}}},
@@ -126,12 +130,14 @@ def fray_scene(floor="mesh"):
                       background=(0, 0, 0), max_depth=MAX_DEPTH)
 
 
-def _fray_worker(spp, seed, out, w, h):
+def _fray_worker(spp, seed, out, w, h, sampler):
     """One fray render in this (fresh) process: image + albedo + normal to `out`."""
     t0 = float(os.environ["FRAY_BENCH_T0"])
+    from dataclasses import replace
+
     import fray
 
-    scene = fray_scene()
+    scene = replace(fray_scene(), sampler=sampler)
     t1 = time.perf_counter()
     img = fray.render(scene, w, h, spp=spp, seed=seed, integrator="path")
     t2, t3 = time.perf_counter(), time.time()
@@ -160,8 +166,9 @@ def _run(cmd, env=None, repeat=1):
     return best
 
 
-def _mitsuba(spp, seed, out, repeat=REPEAT):
+def _mitsuba(spp, seed, out, repeat=REPEAT, sampler="independent"):
     args = {"w": W, "h": H, "spp": spp, "seed": seed, "out": str(out), "max_depth": MAX_DEPTH,
+            "sampler": sampler,
             "eye": list(EYE), "target": list(TARGET), "fov": FOV, "floor": FLOOR[0],
             "floor_rgb": list(FLOOR[1]), "light_y": LIGHT_Y, "light_half": LIGHT_HALF,
             "radiance": [RADIANCE] * 3, "spheres": [list(s) for s in SPHERES]}
@@ -169,9 +176,9 @@ def _mitsuba(spp, seed, out, repeat=REPEAT):
     return _run([MITSUBA_PYTHON, "-c", MITSUBA_SCRIPT, json.dumps(args)], env, repeat)
 
 
-def _fray(spp, seed, out, repeat=REPEAT):
+def _fray(spp, seed, out, repeat=REPEAT, sampler="sobol"):
     return _run([sys.executable, __file__, "--fray-worker", str(spp), str(seed), str(out),
-                 str(W), str(H)], repeat=repeat)
+                 str(W), str(H), sampler], repeat=repeat)
 
 
 def _missing() -> str | None:
@@ -200,13 +207,13 @@ def _spp_for(budget, calib):
     return max(1, int((budget - a) / b)) if b > 0 else s1
 
 
-def _equal_time(key, budget, calib, path, tries=4):
+def _equal_time(key, budget, calib, path, sampler, tries=4):
     """(spp, run) of fray's largest run within `budget` seconds (+5 %) of `key`
     (render_s or process_s): from the fitted spp, one step up while runs fit and one
     down while they do not (a shared machine's load drifts; each run is a best of two)."""
     spp, best, tried = _spp_for(budget, calib), None, {}
     for _ in range(tries):
-        r = tried[spp] = _fray(spp, 4, path.with_suffix(f".{spp}.npy"))
+        r = tried[spp] = _fray(spp, 4, path.with_suffix(f".{spp}.npy"), sampler=sampler)
         fits = r[key] <= 1.05 * budget
         if fits and (best is None or spp > best[0]):
             best = (spp, r)
@@ -226,11 +233,19 @@ def main(argv=None):
     p.add_argument("--out", default="/tmp/fray-vs-mitsuba")
     p.add_argument("--mitsuba-spp", type=int, default=16)
     p.add_argument("--ref-spp", type=int, default=2048)
-    p.add_argument("--fray-worker", nargs=5, help=argparse.SUPPRESS)
+    p.add_argument("--fray-samplers", default="sobol,independent",
+                   help="fray's samplers to run, comma-separated")
+    p.add_argument("--mitsuba-samplers", default="independent,ldsampler",
+                   help="Mitsuba's samplers (independent, ldsampler, multijitter, orthogonal, "
+                        "stratified), comma-separated; the first sets the time budgets")
+    p.add_argument("--keys", default="render,process",
+                   help="equal-time budgets: render (the render call), process (the whole "
+                        "process), comma-separated")
+    p.add_argument("--fray-worker", nargs=6, help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.fray_worker:
-        spp, seed, out, w, h = a.fray_worker
-        return _fray_worker(int(spp), int(seed), out, int(w), int(h))
+        spp, seed, out, w, h, sampler = a.fray_worker
+        return _fray_worker(int(spp), int(seed), out, int(w), int(h), sampler)
     why = _missing()
     if why:
         print(f"vs_mitsuba: skipped: {why}")
@@ -246,15 +261,23 @@ def main(argv=None):
         print(f"  {r['render_s']:.1f} s", flush=True)
     ref = np.load(ref_path)[..., :3].astype(np.float64)
 
-    _mitsuba(a.mitsuba_spp, 1, out / "warm_mi.npy", 1)  # warm Dr.Jit's kernel cache
-    _fray(1, 1, out / "warm_fray.npy", 1)  # warm numba's cache
-    mi_run = _mitsuba(a.mitsuba_spp, 2, out / "mitsuba.npy")
-    calib = [(s, _fray(s, 3, out / f"cal{s}.npy")) for s in (2, 8)]
-    runs = {"mitsuba": (a.mitsuba_spp, mi_run, out / "mitsuba.npy")}
-    for key in ("render_s", "process_s"):
-        path = out / f"fray_{key}.npy"
-        spp, r = _equal_time(key, mi_run[key], [(s, r[key]) for s, r in calib], path)
-        runs[f"fray ({key[:-2]})"] = (spp, r, path)
+    fray_samplers = a.fray_samplers.split(",")
+    runs = {}
+    for k, sampler in enumerate(a.mitsuba_samplers.split(",")):
+        path = out / f"mitsuba_{sampler}.npy"
+        _mitsuba(a.mitsuba_spp, 1, path, 1, sampler)  # warm Dr.Jit's kernel cache
+        runs[f"mitsuba {sampler}"] = (a.mitsuba_spp, _mitsuba(a.mitsuba_spp, 2, path,
+                                                              sampler=sampler), path)
+        if k == 0:
+            budget = runs[f"mitsuba {sampler}"][1]
+    for sampler in fray_samplers:
+        _fray(1, 1, out / "warm_fray.npy", 1, sampler)  # warm numba's cache
+        calib = [(s, _fray(s, 3, out / f"cal{s}.npy", sampler=sampler)) for s in (2, 8)]
+        for key in [f"{k}_s" for k in a.keys.split(",")]:
+            path = out / f"fray_{sampler}_{key}.npy"
+            spp, r = _equal_time(key, budget[key], [(s, r[key]) for s, r in calib], path,
+                                 sampler)
+            runs[f"fray {sampler} ({key[:-2]})"] = (spp, r, path)
 
     rows, files = [], []
     for name, (spp, r, path) in runs.items():
@@ -273,14 +296,14 @@ def main(argv=None):
     print(f"\n{W}x{H}, max_depth {MAX_DEPTH} (fray) / {MAX_DEPTH + 1} (Mitsuba), reference "
           f"Mitsuba {a.ref_spp} spp; load average {os.getloadavg()[0]:.1f}, "
           f"{os.cpu_count()} cores")
-    print(f"mean fray - Mitsuba-ref radiance at equal render time: "
-          f"{np.load(out / 'fray_render_s.npy')[..., :3].mean() - ref.mean():+.4f} "
-          f"(ref mean {ref.mean():.4f})")
-    print(f"{'renderer (equal time)':22s} {'spp':>4s} {'render s':>8s} {'process s':>9s} "
+    for name, (_, _, path) in runs.items():
+        print(f"mean {name} - Mitsuba-ref radiance: "
+              f"{np.load(path)[..., :3].mean() - ref.mean():+.4f} (ref mean {ref.mean():.4f})")
+    print(f"{'renderer (equal time)':30s} {'spp':>4s} {'render s':>8s} {'process s':>9s} "
           f"{'CPU s':>6s} {'pass':>5s} {'HDR-FLIP':>8s} {'relMSE':>8s} {'OIDN s':>6s}")
     for row, fl in zip(rows, flips, strict=True):
         name, spp, rs, ps, cs, kind, rm, ds = row
-        print(f"{name:22s} {spp:4d} {rs:8.2f} {ps:9.2f} {cs:6.2f} {kind:>5s} {fl:8.4f} "
+        print(f"{name:30s} {spp:4d} {rs:8.2f} {ps:9.2f} {cs:6.2f} {kind:>5s} {fl:8.4f} "
               f"{rm:8.4f} {ds:6.2f}")
     print("(render/process s: wall, the fastest of two runs; CPU s: the process's user + sys)")
     return 0
