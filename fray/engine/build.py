@@ -176,9 +176,11 @@ def _light_row(li):
     return row
 
 
-def _emitters(meshes, mesh_ids, mats, n_obj, env):
+def _emitters(meshes, mesh_ids, mats, n_obj, env, quadrics, quadric_ids):
     """(emitters, emitter_of, triangles): a LIGHT_MESH row per mesh whose material emits
-    (constant part), sampled by area over its triangles, and a LIGHT_ENV row for the map."""
+    (constant part), sampled by area over its triangles, a LIGHT_SHAPE_SPHERE row per
+    emissive exact sphere (not one an affine map made an ellipsoid: that one's emission is
+    found by BSDF samples only), sampled in its cone, and a LIGHT_ENV row for the map."""
     rows, tris, of = [], [np.zeros((0, L.TRI_WIDTH))], np.full(n_obj, -1, dtype=np.int64)
     first = 0
     for mesh, oid in zip(meshes, mesh_ids, strict=True):
@@ -206,6 +208,19 @@ def _emitters(meshes, mesh_ids, mats, n_obj, env):
         rows.append(row)
         tris.append(t)
         first += len(t)
+    for q in np.flatnonzero((quadrics[:, ql.KIND] == ql.SPHERE) & (quadrics[:, ql.XF] < 0)):
+        oid = quadric_ids[q]
+        le = mats[oid, L.MAT_EMISSION:L.MAT_EMISSION + 3]
+        if not le.max() > 0:
+            continue
+        row = np.zeros(L.LIGHT_WIDTH)
+        row[L.LIGHT_KIND] = L.LIGHT_SHAPE_SPHERE
+        row[L.LIGHT_POS:L.LIGHT_POS + 3] = quadrics[q, ql.SPHERE_C:ql.SPHERE_C + 3]
+        row[L.LIGHT_RADIUS] = quadrics[q, ql.SPHERE_R]
+        row[L.LIGHT_RGB:L.LIGHT_RGB + 3] = le
+        row[L.LIGHT_SAMPLES] = 1
+        of[oid] = len(rows)
+        rows.append(row)
     if env is not None:
         row = np.zeros(L.LIGHT_WIDTH)
         row[L.LIGHT_KIND] = L.LIGHT_ENV
@@ -309,7 +324,7 @@ def build(scene, threads=None) -> BuiltScene:
     names = _Names(n_obj, named)
     env = envmap.tables(scene.background) if isinstance(scene.background, Environment) \
         else None
-    emitters, emitter_of, tris = _emitters(meshes, mesh_ids, mats, n_obj, env)
+    emitters, emitter_of, tris = _emitters(meshes, mesh_ids, mats, n_obj, env, rows, q_ids)
     textures = None
     if any(mt.textured for mt in mat_list):
         eye = np.eye(4)

@@ -21,7 +21,7 @@ __all__ = [
     "VTX_POS", "VTX_NORMAL", "VTX_UV", "VERTEX_WIDTH",
     "DIM_PIXEL", "DIM_INTEGRATOR", "DIM_STRIDE",
     "DIM_PATH_LIGHT", "DIM_PATH_LIGHT_POINT", "DIM_PATH_LOBE", "DIM_PATH_FRESNEL",
-    "DIM_PATH_DIRECTION", "DIM_PATH_ROULETTE",
+    "DIM_PATH_DIRECTION", "DIM_PATH_ROULETTE", "LIGHT_SHAPE_SPHERE",
 ]
 
 # -- material table: one row per object (build.BuiltScene.materials) ---------------------
@@ -65,6 +65,8 @@ LIGHT_RECT = 3
 LIGHT_MESH = 4  # an emissive mesh (build.BuiltScene.emitters): the path integrator's
 LIGHT_ENV = 5  # the environment map (build.BuiltScene.emitters): the path integrator's
 LIGHT_SPOT = 6  # a point light limited to a cone (scene.lights.SpotLight)
+LIGHT_SHAPE_SPHERE = 7  # an emissive exact sphere (build.BuiltScene.emitters; centre,
+#                radius, radiance as LIGHT_POS, LIGHT_RADIUS, LIGHT_RGB): the path integrator's
 
 # -- emitter triangle table: one row per triangle of an emissive mesh ---------------------
 TRI_V0 = 0  # world-space corner (3 columns)

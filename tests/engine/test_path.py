@@ -139,6 +139,11 @@ def test_light_power_picks():
               fray.rect_light((0, 1, 0), (1, 0, 0), (0, 0, 1), intensity=2.0)]
     built = build(fray.Scene(INSIDE, [fray.obj(sphere(), fray.matte())], lights=lights))
     np.testing.assert_allclose(light_power(built), [4 * math.pi, 4 * math.pi])
+    # an emissive exact sphere of radiance L, radius r: a sphere light's 4 pi I, I = pi r^2 L
+    glow = fray.obj(fray.shapes.sphere((0, 2, 0), 0.5), fray.Material(emission=(2.0,) * 3))
+    built = build(fray.Scene(INSIDE, [fray.obj(sphere(), fray.matte()), glow], lights=lights))
+    np.testing.assert_allclose(light_power(built), [4 * math.pi, 4 * math.pi,
+                                                    4 * math.pi * math.pi * 0.25 * 2.0])
 
 
 # -- BSDFs: sampling against pdf (χ², shared with test_bsdf_rough.py), Lambert, energy ---

@@ -1,9 +1,10 @@
 """Lights only the path integrator samples: the HDR environment map (importance-sampled,
-MIS with BSDF samples that escape) and emissive meshes (area-sampled, MIS with BSDF
-hits); and the AOVs of the first non-delta vertex. Checked against closed forms (a
-convex diffuse sphere in a uniform environment shows its albedo), against an
-independent light of the same radiance (the rect light), and the sampler against the
-map by a chi^2 test over its pixels.
+MIS with BSDF samples that escape), emissive meshes (area-sampled, MIS with BSDF hits)
+and emissive exact spheres (cone-sampled, MIS with BSDF hits); and the AOVs of the first
+non-delta vertex. Checked against closed forms (a convex diffuse sphere in a uniform
+environment shows its albedo), against an independent light of the same radiance (the
+rect light, the sphere light), and the sampler against the map by a chi^2 test over its
+pixels.
 """
 
 import math
@@ -145,6 +146,30 @@ def test_emissive_quad_equals_rect_light():
     spread = [abs(x[0].mean() - x[1].mean()) / 2 for x in (a, b)]  # ~ sigma of a 2-mean
     assert abs(ma - mb) < 4 * math.hypot(*spread) + 1e-3 * ma, (ma, mb, spread)
     assert abs(ma - mb) < 0.02 * ma
+
+
+def test_emissive_exact_sphere_is_a_light():
+    """An emissive `fray.shapes` sphere of radiance L is a light: it lights the scene as
+    the sphere light of its centre, radius r and intensity L pi r^2 does (means within 4
+    standard errors, from two seeds of each), as little noisy, and far less than the same
+    sphere stretched 0.1 % into an ellipsoid, whose emission BSDF samples alone find."""
+    c, r, radiance = (-0.6, 2.4, 0.4), 0.2, 20.0  # out of view: the floor and ball's noise
+    light = fray.sphere_light(c, r, intensity=radiance * math.pi * r * r)
+    glow = fray.Material(color=(0, 0, 0), diffuse=0.0, emission=(radiance,) * 3)
+    ball = fray.obj(fray.shapes.sphere(c, r), glow)
+    stretched = fray.obj(fray.shapes.sphere(c, r), glow).scale((1.0, 1.001, 1.0))
+    a = [_render(_floor_and_ball(), [light], s) for s in (1, 2)]
+    b = [_render(_floor_and_ball() + [ball], [], s) for s in (1, 2)]
+    e = [_render(_floor_and_ball() + [stretched], [], s) for s in (1, 2)]
+    ma, mb = np.mean([x.mean() for x in a]), np.mean([x.mean() for x in b])
+    spread = [abs(x[0].mean() - x[1].mean()) / 2 for x in (a, b)]
+    assert abs(ma - mb) < 4 * math.hypot(*spread) + 1e-3 * ma, (ma, mb, spread)
+    assert abs(ma - mb) < 0.02 * ma
+
+    def noise(x):
+        return float(np.mean((x[0] - x[1]) ** 2))
+    assert noise(b) < 1.5 * noise(a), (noise(a), noise(b))
+    assert noise(b) < 0.2 * noise(e), (noise(b), noise(e))
 
 
 def test_aovs_of_the_first_non_delta_vertex():

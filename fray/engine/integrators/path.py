@@ -3,13 +3,13 @@ sampling combined by the power heuristic, as pbrt-v4's PathIntegrator.
 
 At each bounce, rays that end on a light add its radiance, weighted against next-event
 estimation (unweighted after a delta lobe or from the camera): area lights, emissive
-meshes (lights of `built.emitters`) and, for rays that leave the scene, the environment
-map. Emission of implicit and exact surfaces and the plain sky are added unweighted:
-next-event estimation does not sample them. Then each surface hit records the AOVs of
-its path's first non-delta vertex, samples one light of `light_table`, chosen by power,
-with a shadow ray (opaque occlusion: glass blocks it, caustics come from BSDF sampling)
-and continues by sampling its BSDF (`bsdf_kernels`), with Russian roulette from bounce
-ROULETTE_DEPTH.
+meshes and exact spheres (lights of `built.emitters`) and, for rays that leave the
+scene, the environment map. Emission of implicit surfaces, of the other exact shapes
+and the plain sky are added unweighted: next-event estimation does not sample them.
+Then each surface hit records the AOVs of its path's first non-delta vertex, samples
+one light of `light_table`, chosen by power, with a shadow ray (opaque occlusion: glass
+blocks it, caustics come from BSDF sampling) and continues by sampling its BSDF
+(`bsdf_kernels`), with Russian roulette from bounce ROULETTE_DEPTH.
 
 max_depth has pbrt's meaning: the number of scattering events a path may have. 0 shows
 only what the camera sees emit, 1 adds direct lighting; Mitsuba 3's max_depth is pbrt's
@@ -30,8 +30,10 @@ from ..layout import (
     LIGHT_ENV,
     LIGHT_KIND,
     LIGHT_MESH,
+    LIGHT_RADIUS,
     LIGHT_RECT,
     LIGHT_RGB,
+    LIGHT_SHAPE_SPHERE,
     LIGHT_SOLID_ANGLE,
     LIGHT_SPOT,
     TRI_WIDTH,
@@ -66,7 +68,8 @@ def light_table(built):
 def light_power(built, lights=None):
     """Emitted power of each light of `light_table` (mean over rgb), by which next-event
     estimation picks: 4 pi I for point and sphere lights, 2 pi I for a two-sided rect
-    light, 2 pi L A for a (two-sided) emissive mesh of radiance L and area A, I times its
+    light, 2 pi L A for a (two-sided) emissive mesh of radiance L and area A, 4 pi^2 r^2 L
+    for an emissive exact sphere (a sphere light's 4 pi I at I = pi r^2 L), I times its
     profile's solid angle for a spot (2 pi I (1 - (cos radius + cos falloff) / 2) at
     tightness 0, pbrt-v4's SpotLight::Phi), and for a directional light E, for the
     environment map pi L (both over the area of the scene's bounding disc, as pbrt-v4's
@@ -80,6 +83,8 @@ def light_power(built, lights=None):
     factor = np.where(kind == LIGHT_MESH, 2 * np.pi * lights[:, LIGHT_AREA], factor)
     factor = np.where(kind == LIGHT_ENV, 4 * np.pi * disc, factor)
     factor = np.where(kind == LIGHT_SPOT, lights[:, LIGHT_SOLID_ANGLE], factor)
+    factor = np.where(kind == LIGHT_SHAPE_SPHERE, 4 * np.pi**2 * lights[:, LIGHT_RADIUS]**2,
+                      factor)
     return rgb * factor
 
 
@@ -136,6 +141,7 @@ def radiance(band, origins, dirs, first):
     prev_pdf = np.zeros(n)
     prev_delta = np.ones(n, dtype=bool)  # the camera: emission seen from it is unweighted
     materials, lights = built.materials, light_table(built)
+    area_lights = lights[:len(built.lights)]  # hit_lights tests these; emitters are traced
     emitter_of, tris, env, env_light = _emitter_tables(built, len(lights))
     sky, sky_args = background(built, scene)
     choice = _light_choice(built, lights)
@@ -151,7 +157,7 @@ def radiance(band, origins, dirs, first):
         if depth > 0:
             h = closest_hit(built, origins, dirs, np.inf, stats)
         light, light_t = np.empty(k, dtype=np.int64), np.empty(k)
-        band.each(hit_lights, k, origins, dirs, h.t, lights, light, light_t)
+        band.each(hit_lights, k, origins, dirs, h.t, area_lights, light, light_t)
         band.each(add_emission, k, rad, sample_id, beta, origins, dirs, h.obj, h.t,
                   h.geo_normal, light, light_t, lights, pick, emitter_of, materials, prev_pdf,
                   prev_delta)

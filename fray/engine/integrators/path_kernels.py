@@ -11,6 +11,8 @@ tested against them here (`hit_lights`), so BSDF samples find them and their emi
 is weighted against next-event estimation by the power heuristic. Emissive meshes
 (LIGHT_MESH) are in the accelerator: one light per mesh, sampled uniformly in area over
 its triangles (`_sample_mesh`), so a BSDF hit's pdf needs only its distance and normal.
+So are emissive exact spheres (LIGHT_SHAPE_SPHERE): sampled in the cone they subtend, as
+sphere lights are, so a BSDF hit's pdf needs only the ray's origin (`_emitter_pdf`).
 The environment map (LIGHT_ENV) is sampled by `envmap_kernels.env_sample`.
 
 Every kernel is nogil over items a..b, writes only its items' own outputs (each path
@@ -46,6 +48,7 @@ from ..layout import (
     LIGHT_RADIUS,
     LIGHT_RECT,
     LIGHT_RGB,
+    LIGHT_SHAPE_SPHERE,
     LIGHT_SPHERE,
     LIGHT_SPOT,
     MAT_COLOR,
@@ -83,7 +86,7 @@ def power_heuristic(fa, ga):
 def _radiance(lights, li):
     """Emitted radiance of area light li (see the module docstring)."""
     kind = int(lights[li, LIGHT_KIND])
-    if kind == LIGHT_MESH:
+    if kind == LIGHT_MESH or kind == LIGHT_SHAPE_SPHERE:
         return load3(lights, li, LIGHT_RGB)
     if kind == LIGHT_SPHERE:
         r = lights[li, LIGHT_RADIUS]
@@ -107,11 +110,11 @@ def _cone(lights, li, p):
 
 @numba.njit(cache=True)
 def _intersect_light(lights, li, o, d):
-    """Distance along o + t d to area light li (inf for a miss, a delta light, or a
-    sphere light seen from inside)."""
+    """Distance along o + t d to area light li or an emissive exact sphere (inf for a
+    miss, a delta light, or a sphere seen from inside)."""
     kind = int(lights[li, LIGHT_KIND])
     c = load3(lights, li, LIGHT_POS)
-    if kind == LIGHT_SPHERE:
+    if kind == LIGHT_SPHERE or kind == LIGHT_SHAPE_SPHERE:
         oc = sub(o, c)
         r = lights[li, LIGHT_RADIUS]
         bq = dot(oc, d)
@@ -144,8 +147,9 @@ def _intersect_light(lights, li, o, d):
 @numba.njit(cache=True)
 def _light_pdf(lights, li, p, d, t):
     """Solid-angle density with which `_sample_light` draws direction d from p, whose ray
-    meets area light li at distance t."""
-    if int(lights[li, LIGHT_KIND]) == LIGHT_SPHERE:
+    meets area light li (or an emissive exact sphere) at distance t."""
+    kind = int(lights[li, LIGHT_KIND])
+    if kind == LIGHT_SPHERE or kind == LIGHT_SHAPE_SPHERE:
         _, one_minus = _cone(lights, li, p)
         return 1.0 / (2.0 * math.pi * one_minus) if one_minus > 0.0 else 0.0
     nl = cross(load3(lights, li, LIGHT_EDGE1), load3(lights, li, LIGHT_EDGE2))
@@ -160,6 +164,16 @@ def _mesh_pdf(lights, li, d, t, ng):
     mesh light li at distance t where its geometric normal is ng."""
     cos_l = abs(dot(ng, d))
     return t * t / (lights[li, LIGHT_AREA] * cos_l) if cos_l > 0.0 else 0.0
+
+
+@numba.njit(cache=True)
+def _emitter_pdf(lights, li, o, d, t, ng):
+    """Solid-angle density with which `_sample_light` draws direction d from o towards
+    emitter li (an emissive mesh or exact sphere), whose surface the ray meets at
+    distance t with geometric normal ng."""
+    if int(lights[li, LIGHT_KIND]) == LIGHT_MESH:
+        return _mesh_pdf(lights, li, d, t, ng)
+    return _light_pdf(lights, li, o, d, t)
 
 
 @numba.njit(cache=True)
@@ -216,7 +230,8 @@ def _sample_light(lights, li, tris, env, p, u1, u2):
         wi = div(w, dist)
         k = 1.0 / d2 if kind == LIGHT_POINT else spot_profile(lights, li, wi) / d2
         return wi, dist, scale(rgb, k), 1.0, True
-    if kind == LIGHT_SPHERE:  # uniform in the subtended cone (pbrt's Sphere::Sample)
+    if kind == LIGHT_SPHERE or kind == LIGHT_SHAPE_SPHERE:  # uniform in the subtended cone
+        # (pbrt's Sphere::Sample)
         axis, one_minus = _cone(lights, li, p)
         if one_minus <= 0.0:
             return axis, 0.0, rgb, 0.0, False
@@ -266,7 +281,7 @@ def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, t_hit, geo
     or a surface's MAT_EMISSION. Weighted by the power heuristic against next-event
     estimation unless the previous vertex was a delta lobe or the camera (prev_delta),
     or the surface is not a light next-event estimation samples (emitter_of[obj] < 0:
-    emissive implicit and exact surfaces)."""
+    emissive implicit surfaces and exact shapes other than spheres)."""
     for i in range(a, b):
         s = sample_id[i]
         li = light[i]
@@ -284,8 +299,9 @@ def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, t_hit, geo
             w = 1.0
             le = emitter_of[m]
             if le >= 0 and not prev_delta[i]:
-                pl = pick[le] * _mesh_pdf(lights, le, load3(dirs, i, 0), t_hit[i],
-                                          load3(geo_normal, i, 0))
+                pl = pick[le] * _emitter_pdf(lights, le, load3(origins, i, 0),
+                                             load3(dirs, i, 0), t_hit[i],
+                                             load3(geo_normal, i, 0))
                 w = power_heuristic(prev_pdf[i], pl)
             for c in range(3):
                 radiance[s, c] += beta[i, c] * materials[m, MAT_EMISSION + c] * w
@@ -312,12 +328,17 @@ def add_environment(a, b, radiance, sample_id, beta, dirs, ends, env, env_light,
 
 @numba.njit(cache=True, inline="always")
 def _pick_light(cdf, u):
-    """Index of the light whose cumulative-probability interval holds u."""
-    last = cdf.shape[0] - 1
-    for k in range(last):
-        if u < cdf[k]:
-            return k
-    return last
+    """Index of the light whose cumulative-probability interval holds u: the first k
+    with u < cdf[k], else the last (a binary search: scenes of many emissive spheres)."""
+    lo = 0
+    hi = cdf.shape[0] - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if u < cdf[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
 
 
 @numba.njit(cache=True, nogil=True)
@@ -360,9 +381,19 @@ def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, material
             s_rgb[i, c] = beta[r, c] * f[c] * le[c] * e
         if s_rgb[i, 0] > 0.0 or s_rgb[i, 1] > 0.0 or s_rgb[i, 2] > 0.0:
             side = offset[r] if dot(ng, wi) > 0.0 else -offset[r]
-            store3(s_orig, i, 0, add(p, scale(ng, side)))
+            so = add(p, scale(ng, side))
+            store3(s_orig, i, 0, so)
             store3(s_dir, i, 0, wi)
-            if int(lights[li, LIGHT_KIND]) == LIGHT_MESH:
+            kind = int(lights[li, LIGHT_KIND])
+            if kind == LIGHT_SHAPE_SPHERE:  # in the accelerator: stop short of where the
+                # shadow ray itself meets it (near its silhouette, the offset origin's ray
+                # can enter the sphere well before the sampled point)
+                t = _intersect_light(lights, li, so, wi)
+                if t < np.inf:
+                    s_tmax[i] = t * (1.0 - SHADOW_EPSILON)
+                    continue
+                dist *= 1.0 - SHADOW_EPSILON
+            if kind == LIGHT_MESH:  # in the accelerator
                 dist *= 1.0 - SHADOW_EPSILON
             s_tmax[i] = max(dist - offset[r], 0.0) if dist < np.inf else dist
 
