@@ -72,12 +72,9 @@ def _reverse32(v):
 
 
 @numba.njit(cache=True, inline="always")
-def _owen(v, seed):
-    """A hash-based nested uniform scramble of the 32-bit fraction v: bit-reversed, each
-    step below is a bijection whose output bit b depends only on input bits <= b (adds,
-    multiplications by odd numbers, x ^= x * even), so after reversing back each bit of
-    v is flipped by a hash of the bits above it, as Owen scrambling does."""
-    v = _reverse32(v)
+def _permute(v, seed):
+    """The bijection behind `_owen`, on bit-reversed v: each step (adds, multiplications
+    by odd numbers, x ^= x * even) leaves output bit b a function of input bits <= b."""
     v = (v + (seed & _LOW)) & _LOW
     v = (v * ((seed >> np.uint64(32)) | np.uint64(1))) & _LOW
     v ^= (v * np.uint64(0x6C50B47C)) & _LOW
@@ -85,21 +82,45 @@ def _owen(v, seed):
     v ^= (v * np.uint64(0xC7AFE638)) & _LOW
     v = (v + (seed >> np.uint64(32))) & _LOW
     v ^= (v * np.uint64(0x8D22F6E6)) & _LOW
-    return _reverse32(v)
+    return v
+
+
+@numba.njit(cache=True, inline="always")
+def _owen(v, seed):
+    """A hash-based nested uniform scramble of the 32-bit fraction v: `_permute` on its
+    bits reversed, so that after reversing back each bit of v is flipped by a hash of the
+    bits above it, as Owen scrambling does."""
+    return _reverse32(_permute(_reverse32(v), seed))
+
+
+@numba.njit(cache=True, inline="always")
+def _index(seed, pixel, sample, pair):
+    """(key of the pixel's pair, the sample's shuffled index: nets stay nets)."""
+    key = _mix(_mix(np.uint64(seed) * _G + np.uint64(pixel)) + np.uint64(pair) * _G)
+    return key, _owen(np.uint64(sample) & _LOW, key)
+
+
+@numba.njit(cache=True, inline="always")
+def _x(key, j):
+    """Scrambled van der Corput coordinate of index j: _owen(reverse(j)), one reversal
+    pair saved."""
+    return float(_reverse32(_permute(j, _mix(key + _G)))) * _SCALE
+
+
+@numba.njit(cache=True, inline="always")
+def _y(key, j):
+    """Scrambled Sobol dimension 1 (the Pascal matrix) of index j."""
+    y = (_PASCAL[0, j & np.uint64(255)] ^ _PASCAL[1, (j >> np.uint64(8)) & np.uint64(255)]
+         ^ _PASCAL[2, (j >> np.uint64(16)) & np.uint64(255)]
+         ^ _PASCAL[3, (j >> np.uint64(24)) & np.uint64(255)])
+    return float(_owen(y, _mix(key + _G + _G))) * _SCALE
 
 
 @numba.njit(cache=True, inline="always")
 def sobol2(seed, pixel, sample, pair):
     """Pair `pair` of sample `sample` of the Sobol sampler (see the module docstring)."""
-    key = _mix(_mix(np.uint64(seed) * _G + np.uint64(pixel)) + np.uint64(pair) * _G)
-    j = _owen(np.uint64(sample) & _LOW, key)  # shuffled index: nets stay nets
-    x = _reverse32(j)  # van der Corput
-    y = (_PASCAL[0, j & np.uint64(255)] ^ _PASCAL[1, (j >> np.uint64(8)) & np.uint64(255)]
-         ^ _PASCAL[2, (j >> np.uint64(16)) & np.uint64(255)]
-         ^ _PASCAL[3, (j >> np.uint64(24)) & np.uint64(255)])
-    kx = _mix(key + _G)
-    ky = _mix(key + _G + _G)
-    return float(_owen(x, kx)) * _SCALE, float(_owen(y, ky)) * _SCALE
+    key, j = _index(seed, pixel, sample, pair)
+    return _x(key, j), _y(key, j)
 
 
 @numba.njit(cache=True, inline="always")
@@ -114,8 +135,8 @@ def draw2(sampler, seed, pixel, sample, dim):
 def draw(sampler, seed, pixel, sample, dim):
     """Dimension dim of `sampler`, in [0, 1)."""
     if sampler == SOBOL:
-        x, y = sobol2(seed, pixel, sample, dim >> 1)
-        return y if dim & 1 else x
+        key, j = _index(seed, pixel, sample, dim >> 1)
+        return _y(key, j) if dim & 1 else _x(key, j)
     return uniform(seed, pixel, sample, dim)
 
 
