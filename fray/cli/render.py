@@ -40,7 +40,9 @@ def add_parsers(sub, debug):
     r.add_argument("--threads", type=positive(int), default=None)
     r.add_argument("--integrator", choices=_integrators(), default=None,
                    help="how radiance is computed (default: the scene's, else whitted)")
-    r.add_argument("--sampler", choices=("sobol", "independent"), default=None,
+    from ..scene.scene import SAMPLERS
+
+    r.add_argument("--sampler", choices=SAMPLERS, default=None,
                    help="the path integrator's random numbers (default: the scene's, else "
                         "sobol: low-discrepancy; independent: a hash per dimension)")
     r.add_argument("--denoise", action="store_true",

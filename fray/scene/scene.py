@@ -11,7 +11,9 @@ from .lights import DirectionalLight, PointLight, RectLight, SphereLight, SpotLi
 from .objects import Group, Object
 from .values import check_colour
 
-__all__ = ["Scene", "Sky"]
+__all__ = ["Scene", "Sky", "SAMPLERS"]
+
+SAMPLERS = ("sobol", "independent")  # the path integrator's (engine.sampler), default first
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,6 @@ class Scene:
         if not isinstance(self.integrator, str):
             raise TypeError(f"Scene integrator must be a name such as 'path', "
                             f"got {type(self.integrator).__name__}")
-        if self.sampler not in ("sobol", "independent"):
-            raise ValueError(f"Scene sampler must be 'sobol' or 'independent', "
+        if self.sampler not in SAMPLERS:
+            raise ValueError(f"Scene sampler must be one of {', '.join(SAMPLERS)}, "
                              f"got {self.sampler!r}")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import fray
-from fray.engine.sampler import INDEPENDENT, SOBOL, code, draw, draw2
+from fray.engine.sampler import INDEPENDENT, SAMPLERS, SOBOL, code, draw, draw2
 
 N = 256  # 2^8 samples: nets checked for k = 0..8
 
@@ -64,7 +64,10 @@ def test_sobol_pairs_and_pixels_are_decorrelated():
 
 
 def test_sampler_names():
+    from fray.scene.scene import SAMPLERS as NAMES
+
     assert code("sobol") == SOBOL and code("independent") == INDEPENDENT
+    assert set(NAMES) == set(SAMPLERS)
     with pytest.raises(ValueError, match="sobol"):
         code("halton")
     cam = fray.look_at((0, 0, 4), (0, 0, 0))
