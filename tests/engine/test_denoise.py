@@ -12,13 +12,15 @@ BLACK = fray.Sky.constant((0.0, 0.0, 0.0))
 
 def _scene():
     """A floor and a ball under a bright rect light out of view: the floor below it has
-    radiance about 1.8 (> 1, what an LDR denoiser would clamp)."""
+    radiance about 1.8 (> 1, what an LDR denoiser would clamp). White-noise samples: OIDN
+    is trained on them (at 4 spp Sobol's image is already 6x closer to the reference
+    than the independent one, and OIDN on this 48x36 crop does not improve it)."""
     objs = [fray.obj(plane(), fray.Material(color=(0.6, 0.6, 0.6))),
             fray.obj(sphere((0.6, 0.4, 0.0), 0.4, segments=32, rings=16),
                      fray.Material(color=(0.7, 0.3, 0.2)))]
     light = fray.rect_light((-0.5, 1.1, -0.5), (1, 0, 0), (0, 0, 1), intensity=20.0)
     return fray.Scene(fray.look_at((0, 1.0, 2.5), (0, 0.2, 0), fov=50), objs,
-                      lights=[light], background=BLACK, max_depth=3)
+                      lights=[light], background=BLACK, max_depth=3, sampler="independent")
 
 
 def test_denoised_is_closer_to_the_reference_and_keeps_hdr(tmp_path):

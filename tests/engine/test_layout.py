@@ -30,7 +30,7 @@ def test_columns_tile_the_row(spans, width):
     prefix = next(iter(spans)).split("_")[0] + "_"
     declared = {k for k in vars(L) if k.startswith(prefix) and not k.endswith("WIDTH")}
     kinds = {"LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT", "LIGHT_MESH",
-             "LIGHT_ENV", "LIGHT_SPOT"}
+             "LIGHT_ENV", "LIGHT_SPOT", "LIGHT_SHAPE_SPHERE"}
     assert declared - kinds == set(spans)
     cols = sorted(c for k, w in spans.items() for c in range(getattr(L, k), getattr(L, k) + w))
     assert cols == list(range(width))
