@@ -239,8 +239,9 @@ def main(argv=None):
                    help="Mitsuba's samplers (independent, ldsampler, multijitter, orthogonal, "
                         "stratified), comma-separated; the first sets the time budgets")
     p.add_argument("--keys", default="render,process",
-                   help="equal-time budgets: render (the render call), process (the whole "
-                        "process), comma-separated")
+                   help="equal-time budgets: render (the render call's wall time), process "
+                        "(the whole process's), cpu (the whole process's user + sys: "
+                        "equal work, robust to a shared machine's load), comma-separated")
     p.add_argument("--fray-worker", nargs=6, help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.fray_worker:
