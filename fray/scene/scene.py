@@ -11,7 +11,9 @@ from .lights import DirectionalLight, PointLight, RectLight, SphereLight, SpotLi
 from .objects import Group, Object
 from .values import check_colour
 
-__all__ = ["Scene", "Sky"]
+__all__ = ["Scene", "Sky", "SAMPLERS"]
+
+SAMPLERS = ("sobol", "independent")  # the path integrator's (engine.sampler), default first
 
 
 @dataclass(frozen=True)
@@ -39,6 +41,9 @@ class Scene:
     ambient: tuple = (0.1, 0.1, 0.1)
     max_depth: int = 5
     integrator: str = "whitted"  # what `fray render` uses when not told (--integrator)
+    # the path integrator's random numbers: "sobol" (low-discrepancy) or "independent"
+    # (--sampler); Whitted always draws independent ones
+    sampler: str = "sobol"
 
     def __post_init__(self):
         if not isinstance(self.camera, Camera):
@@ -67,3 +72,6 @@ class Scene:
         if not isinstance(self.integrator, str):
             raise TypeError(f"Scene integrator must be a name such as 'path', "
                             f"got {type(self.integrator).__name__}")
+        if self.sampler not in SAMPLERS:
+            raise ValueError(f"Scene sampler must be one of {', '.join(SAMPLERS)}, "
+                             f"got {self.sampler!r}")
