@@ -35,8 +35,10 @@ class Band:
 
     def each(self, kernel, n, *args):
         """kernel(a, b, *args) over chunks of range(n) on the accelerator's threads: for
-        the kernels that write each item's own outputs."""
-        self.built.accelerator.map(lambda a, b: kernel(a, b, *args), n, 1)
+        the kernels that write each item's own outputs. Several chunks per thread, taken
+        by whichever thread is free, so that a thread the OS preempts or one slowed by
+        costlier items (paths that hit glass) does not stall the pass."""
+        self.built.accelerator.map(lambda a, b: kernel(a, b, *args), n)
 
     def in_order(self, kernel, n, *args):
         """kernel(0, n, *args) in one call: for sums where items may share a target."""

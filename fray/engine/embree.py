@@ -93,6 +93,54 @@ def _rays(origins, directions) -> tuple[np.ndarray, np.ndarray]:
     return o, d
 
 
+class _Pass:
+    """One `MeshAccelerator.map` call: its chunks, taken in turn by whichever thread is
+    free. The caller waits for the chunks taken to finish, not for every helper to run:
+    a helper the OS has not scheduled yet (a loaded machine) finds no chunk left when it
+    starts and does nothing, instead of stalling the pass until it gets a time slice."""
+
+    def __init__(self, work, chunks):
+        self._work, self._chunks = work, chunks
+        self._next = 0
+        self._busy = 0  # chunks taken, not yet finished
+        self._idle = threading.Condition()
+        self.error = None  # a helper's exception, raised by the caller
+
+    def drain(self, helper=False):
+        while True:
+            with self._idle:
+                k = self._next
+                if k >= len(self._chunks):
+                    return
+                self._next += 1
+                self._busy += 1
+            try:
+                self._work(*self._chunks[k])
+            except BaseException as e:
+                with self._idle:
+                    self._next = len(self._chunks)
+                    self.error = self.error or e
+                if not helper:
+                    raise
+                return
+            finally:
+                with self._idle:
+                    self._busy -= 1
+                    if not self._busy:
+                        self._idle.notify_all()
+
+    def stop(self):
+        """Let no thread take another chunk."""
+        with self._idle:
+            self._next = len(self._chunks)
+
+    def wait(self):
+        """Until every chunk taken so far is finished."""
+        with self._idle:
+            while self._busy:
+                self._idle.wait()
+
+
 class MeshAccelerator:
     """One Embree scene over a list of meshes; ``geom`` i in results is ``meshes[i]``.
 
@@ -257,28 +305,18 @@ class MeshAccelerator:
             for a, b in chunks:
                 work(a, b)
             return
-        lock = threading.Lock()
-        taken = [0]
-
-        def drain() -> None:
-            while True:
-                with lock:
-                    k = taken[0]
-                    taken[0] += 1
-                if k >= len(chunks):
-                    return
-                work(*chunks[k])
-
-        helpers = [self._pool.submit(drain) for _ in range(min(self._threads, len(chunks)) - 1)]
+        p = _Pass(work, chunks)
+        for _ in range(min(self._threads, len(chunks)) - 1):
+            self._pool.submit(p.drain, True)
         try:
-            drain()
+            p.drain()
         except BaseException:  # Ctrl-C or an error: let the helpers stop at their chunk
-            with lock:
-                taken[0] = len(chunks)
+            p.stop()
             raise
         finally:
-            for f in helpers:  # no helper may still be writing when we return
-                f.result()
+            p.wait()  # no helper may still be writing when we return
+        if p.error is not None:
+            raise p.error
 
     def intersect(self, origins, directions, tmax=np.inf, rows=None) -> MeshHits:
         """Closest hits with t in (0, tmax]; directions need not be unit length.
