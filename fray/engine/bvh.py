@@ -67,6 +67,11 @@ class BVH:
         return self.nodes[:, COUNT].astype(np.int64)
 
 
+def _stacks(depth):
+    """A traversal's two stacks (node, entry distance), for one chunk of rays."""
+    return np.empty(depth + 1, np.int64), np.empty(depth + 1)
+
+
 def _rays(origins, directions, tmax):
     o = np.ascontiguousarray(origins, dtype=np.float64)
     d = np.ascontiguousarray(directions, dtype=np.float64)
@@ -181,7 +186,7 @@ class QuadricAccelerator:
 
         def work(a, e):
             closest_kernel(a, e, o, d, tm, b.nodes, self._prims, self._inv, self._order,
-                           self._n_bvh, b.depth, t, prim, normal)
+                           self._n_bvh, *_stacks(b.depth), t, prim, normal)
         return t, prim, normal, work
 
     def occluded(self, origins, directions, tmax=np.inf, rows=None) -> np.ndarray:
@@ -199,5 +204,6 @@ class QuadricAccelerator:
         out = np.empty(n, dtype=bool)
         b = self._bvh
         self._map(lambda a, e: occluded_kernel(a, e, o, d, tm, rows, b.nodes, self._prims,
-                                               self._inv, self._n_bvh, b.depth, out), n)
+                                               self._inv, self._n_bvh, *_stacks(b.depth),
+                                               out), n)
         return out

@@ -31,6 +31,11 @@ MIN_SPLIT = 2    # this many or fewer are a leaf without a SAH test (halves the 
 _C_TRAVERSE = 1.0  # cost of a node visit relative to ...
 _C_PRIM = 2.0      # ... one quadric test (a few box tests' worth)
 _OPTS = dict(cache=True, nogil=True, error_model="numpy")
+# The traversal kernels run without numba's reference counting: with it, every ray paid
+# an atomic incref/decref of each array at each inlined call (numba's pruning gives up on
+# the traversal's loops), 3/4 of their time, and more when two threads share the counts.
+# They allocate nothing (the caller passes the stacks), so they need none.
+_NO_NRT = dict(_OPTS, _nrt=False)
 
 
 @njit(**dict(_OPTS, inline="always"))
@@ -276,13 +281,12 @@ def _trace(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh,
             return best, arg, arg_part
 
 
-@njit(**_OPTS)
+@njit(**_NO_NRT)
 def closest_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, order, n_bvh,
-                   depth, t_out, prim_out, normal_out):  # pragma: no cover
+                   stack_node, stack_t, t_out, prim_out, normal_out):  # pragma: no cover
     """Closest hits of rays a..b: t (inf on a miss), original primitive index (-1),
-    unit outward normal (zeros on a miss)."""
-    stack_node = np.empty(depth + 1, np.int64)
-    stack_t = np.empty(depth + 1)
+    unit outward normal (zeros on a miss). ``stack_node`` (int64) and ``stack_t`` hold
+    the tree's depth + 1 entries, one pair per thread."""
     for r in range(a, b):
         ox, oy, oz = origins[r, 0], origins[r, 1], origins[r, 2]
         dx, dy, dz = dirs[r, 0], dirs[r, 1], dirs[r, 2]
@@ -299,13 +303,12 @@ def closest_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, order, n_bvh,
         normal_out[r, 0], normal_out[r, 1], normal_out[r, 2] = nx, ny, nz
 
 
-@njit(**_OPTS)
-def occluded_kernel(a, b, origins, dirs, tmax, rows, nodes, prims, inv, n_bvh, depth,
-                    out):  # pragma: no cover
+@njit(**_NO_NRT)
+def occluded_kernel(a, b, origins, dirs, tmax, rows, nodes, prims, inv, n_bvh, stack_node,
+                    stack_t, out):  # pragma: no cover
     """True for rays a..b that hit anything in (0, tmax] (stops at the first hit); with
-    ``rows`` not empty, item r is ray rows[r] (gathered here, not copied first)."""
-    stack_node = np.empty(depth + 1, np.int64)
-    stack_t = np.empty(depth + 1)
+    ``rows`` not empty, item r is ray rows[r] (gathered here, not copied first). Stacks
+    as `closest_kernel`'s."""
     gather = rows.shape[0] > 0
     for r in range(a, b):
         k = rows[r] if gather else r

@@ -67,6 +67,11 @@ ROULETTE_CAP = 0.95  # a path survives Russian roulette with at most this probab
 # A shadow ray to a point on an emissive mesh stops this fraction of its length short, so
 # that the mesh itself (in the accelerator, float32) does not occlude it (pbrt's value)
 SHADOW_EPSILON = 1e-4
+# The per-path kernels below run without numba's reference counting: they allocate
+# nothing, and with it each path paid atomic increfs/decrefs of the shared tables at
+# inlined calls (numba's pruning gives up on branchy code), which also made two threads
+# contend for those counts' cache lines.
+_KERNEL = dict(cache=True, nogil=True, _nrt=False)
 
 
 @numba.njit(cache=True, inline="always")
@@ -241,7 +246,7 @@ def _sample_light(lights, li, tris, env, p, u1, u2):
     return wi, dist, _radiance(lights, li), _light_pdf(lights, li, p, wi, dist), False
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(**_KERNEL)
 def hit_lights(a, b, origins, dirs, t_hit, lights, light, light_t):
     """For rays a..b: the nearest area light nearer than the ray's closest hit (light[i],
     -1 for none) and its distance."""
@@ -259,7 +264,7 @@ def hit_lights(a, b, origins, dirs, t_hit, lights, light, light_t):
         light_t[i] = best if k >= 0 else np.inf
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(**_KERNEL)
 def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, t_hit, geo_normal,
                  light, light_t, lights, pick, emitter_of, materials, prev_pdf, prev_delta):
     """radiance[sample_id] += beta * emitted radiance where rays a..b end: an area light,
@@ -291,7 +296,7 @@ def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, t_hit, geo
                 radiance[s, c] += beta[i, c] * materials[m, MAT_EMISSION + c] * w
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(**_KERNEL)
 def add_environment(a, b, radiance, sample_id, beta, dirs, ends, env, env_light, pick,
                     prev_pdf, prev_delta):
     """radiance[sample_id] += beta * map radiance for rays a..b that leave the scene
@@ -320,7 +325,7 @@ def _pick_light(cdf, u):
     return last
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(**_KERNEL)
 def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, lights,
                  tris, env, cdf, pick, sample_id, pixels, spp, seed, bounce, beta, s_orig,
                  s_dir, s_tmax, s_rgb):
@@ -368,7 +373,7 @@ def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, material
             s_tmax[i] = max(dist - offset[r], 0.0) if dist < np.inf else dist
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(**_KERNEL)
 def add_direct(a, b, radiance, sample_id, idx, s_rgb, visible):
     """radiance[sample_id[idx[i]]] += s_rgb[i] where shadow ray i reached its light."""
     for i in range(a, b):
@@ -378,7 +383,7 @@ def add_direct(a, b, radiance, sample_id, idx, s_rgb, visible):
                 radiance[s, c] += s_rgb[i, c]
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(**_KERNEL)
 def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, beta,
             eta_scale, sample_id, pixels, spp, seed, bounce, roulette_depth, o_orig, o_dir,
             o_beta, o_eta, o_pdf, o_delta, alive):
@@ -424,7 +429,7 @@ def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, be
         o_delta[i] = delta
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(**_KERNEL)
 def compact(alive, idx, sample_id, live_id, orig, dirs, beta, eta, pdf, delta):
     """Move the live paths' rows (alive[i]) of scatter's outputs to the front, in order and
     in place (row i goes to its rank among the live ones, never after i), and their
@@ -446,7 +451,7 @@ def compact(alive, idx, sample_id, live_id, orig, dirs, beta, eta, pdf, delta):
     return k
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(**_KERNEL)
 def record_aovs(a, b, idx, obj, normal, dirs, materials, beta, sample_id, found, albedo,
                 normal_out):
     """Albedo and normal AOVs of the first vertex with a non-delta lobe on each path (what
