@@ -23,6 +23,7 @@ from .image import Image
 from .implicit import TraceStats
 from .integrators import get_integrator
 from .kernels import camera_rays, first_hit_aovs, strata_rays
+from .pixel_kernels import pixel_means_kernel
 from .texturing import textured_albedo
 from .tracer import closest_hit
 
@@ -72,21 +73,6 @@ def _window(region, width, height, pad):
     x0, y0, x1, y1 = box
     return box, (max(0, x0 - pad), max(0, y0 - pad), min(width, x1 + pad),
                  min(height, y1 + pad))
-
-
-def _pixel_means(per_sample, spp, out, rows):
-    """out[rows] = the mean of each pixel's spp consecutive rows of per_sample: summed in
-    sample order, then divided by spp, as numpy's ``reshape(-1, spp, 3).mean(axis=1)``
-    does (bit-identical), without its slow reduction over a short strided axis."""
-    if spp == 1:
-        out[rows] = per_sample
-        return
-    s = per_sample.reshape(-1, spp, per_sample.shape[1])
-    acc = s[:, 0].copy()
-    for k in range(1, spp):
-        acc += s[:, k]
-    acc /= spp
-    out[rows] = acc
 
 
 def render_band(band: Band, integrator, width, height, grid=0):
@@ -154,16 +140,16 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
         for r0 in range(0, th, rows_per_band):
             r1 = min(th, r0 + rows_per_band)
             local = np.arange(r0 * tw, r1 * tw, dtype=np.int64)
-            rows = slice(r0 * tw, r1 * tw)  # local as a slice: a cheap copy into planes
             band = Band(built, scene, image_pixels(local), spp, seed, stats)
             rad, first = render_band(band, shade, width, height)
-            _pixel_means(rad, spp, beauty, rows)
+            band.each(pixel_means_kernel, len(local), rad, spp, r0 * tw, beauty)
             band.each(first_hit_aovs, len(local), local, spp, first.obj, first.t,
                       first.normal, built.materials, alpha, depth, normal, albedo, object_id)
             textured_albedo(built, first, local, spp, albedo)
             planes = {"albedo": albedo, "normal": normal}
             for name, per_sample in band.aovs.items():  # the integrator's own AOVs
-                _pixel_means(per_sample, spp, planes[name], rows)
+                band.each(pixel_means_kernel, len(local), per_sample, spp, r0 * tw,
+                          planes[name])
             done_rows = r1
             if progress is not None:
                 progress(done_rows, th)

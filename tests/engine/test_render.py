@@ -413,6 +413,31 @@ def test_driver_runs_any_registered_integrator(monkeypatch):
     assert img.alpha.tobytes() == ref.alpha.tobytes()
 
 
+@pytest.mark.parametrize("spp", [3, 8])
+def test_pixel_means_are_numpys_mean_to_the_bit(monkeypatch, spp):
+    """The driver averages each pixel's samples in a kernel; the result is numpy's own
+    reshape-and-mean of the radiance the integrator returned, to the last bit."""
+    from fray.engine import integrators
+
+    returned = []
+
+    def noise(band, origins, dirs, first):
+        rng = np.random.default_rng(band.pixels[0])
+        returned.append(rng.standard_normal((len(dirs), 3)) * rng.random((len(dirs), 1)) * 1e3)
+        return returned[-1]
+
+    monkeypatch.setitem(integrators.INTEGRATORS, "noise", noise)
+    img = fray.render(_small_scene(), 17, 9, spp=spp, integrator="noise", bands=4)
+    ref = np.concatenate([r.reshape(-1, spp, 3).mean(axis=1) for r in returned])
+    assert img.beauty.tobytes() == ref.astype(np.float32).reshape(9, 17, 3).tobytes()
+    from fray.engine.pixel_kernels import pixel_means_kernel
+
+    x = np.concatenate(returned)  # and in float64, before the image's float32
+    out = np.full((len(x) // spp + 2, 3), np.nan)
+    pixel_means_kernel(0, len(x) // spp, x, spp, 1, out)
+    assert out[1:-1].tobytes() == x.reshape(-1, spp, 3).mean(axis=1).tobytes()
+
+
 def test_cli_integrator_option(tmp_path, capsys):
     from fray.cli import main
     from fray.io.exr import read_exr
