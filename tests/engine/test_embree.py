@@ -210,3 +210,36 @@ def test_degenerate_rays_miss_and_broadcast():
         acc.intersect(o, np.zeros((2, 3)))
     with pytest.raises(TypeError):
         MeshAccelerator(["not a mesh"])
+
+
+def test_map_covers_each_item_once_waits_for_every_chunk_and_raises_a_helpers_error():
+    """`map` shares chunks out over the threads (more chunks than threads): each item is
+    worked on exactly once, no chunk is still running when map returns (a slow one on a
+    helper included), and an error in a helper's chunk reaches the caller."""
+    import threading
+    import time
+
+    acc = MeshAccelerator([], threads=2)
+    n = 16 * 4096
+    seen = np.zeros(n, np.int64)
+    running = []
+
+    def work(a, b):
+        running.append(1)
+        if a == 0:
+            time.sleep(0.05)  # the caller's or a helper's: map must wait for it
+        seen[a:b] += 1
+        running.pop()
+
+    acc.map(work, n)
+    assert (seen == 1).all() and not running
+
+    def fails(a, b):
+        if threading.get_ident() != main:
+            raise RuntimeError("helper failed")
+        time.sleep(0.01)
+
+    main = threading.get_ident()
+    with pytest.raises(RuntimeError, match="helper failed"):
+        for _ in range(20):  # until a helper gets a chunk at all
+            acc.map(fails, n)
