@@ -23,6 +23,7 @@ from .image import Image
 from .implicit import TraceStats
 from .integrators import get_integrator
 from .kernels import camera_rays, first_hit_aovs, strata_rays
+from .pixel_kernels import pixel_means_kernel
 from .sampler import INDEPENDENT, code, used
 from .texturing import textured_albedo
 from .tracer import closest_hit
@@ -145,13 +146,14 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
             local = np.arange(r0 * tw, r1 * tw, dtype=np.int64)
             band = Band(built, scene, image_pixels(local), spp, seed, stats)
             rad, first = render_band(band, shade, width, height, sampler=sampler_code)
-            beauty[local] = rad if spp == 1 else rad.reshape(-1, spp, 3).mean(axis=1)
+            band.each(pixel_means_kernel, len(local), rad, spp, r0 * tw, beauty)
             band.each(first_hit_aovs, len(local), local, spp, first.obj, first.t,
                       first.normal, built.materials, alpha, depth, normal, albedo, object_id)
             textured_albedo(built, first, local, spp, albedo)
             planes = {"albedo": albedo, "normal": normal}
             for name, per_sample in band.aovs.items():  # the integrator's own AOVs
-                planes[name][local] = per_sample.reshape(-1, spp, 3).mean(axis=1)
+                band.each(pixel_means_kernel, len(local), per_sample, spp, r0 * tw,
+                          planes[name])
             done_rows = r1
             if progress is not None:
                 progress(done_rows, th)
