@@ -1,5 +1,6 @@
 """What the start-up shortcuts leave behind: the collector as it was, scipy.linalg not
-imported by fray, yet numba's BLAS-backed np.dot still right (checked against NumPy)."""
+imported by fray, numba's compile registries installed only when something compiles,
+yet numba's BLAS-backed np.dot still right (checked against NumPy)."""
 
 import gc
 import subprocess
@@ -12,12 +13,14 @@ FRESH = textwrap.dedent("""
     import gc, sys
     import fray
     assert gc.isenabled(), "import fray left the collector off"
-    assert "scipy.linalg" not in sys.modules, "import fray imported scipy.linalg"
-    assert "scipy.linalg.cython_blas" not in sys.modules, "the import block was left behind"
     assert "scipy" not in sys.modules and "yaml" not in sys.modules  # numba's checks only
+    assert "numba.np.arraymath" not in sys.modules, "loaded before anything compiles"
     import yaml  # the blocks are gone
-    import numba.np.arraymath
     import numba, numpy as np
+    one = numba.njit(lambda x: x + 1)  # the first compile installs numba's registries
+    assert one(1) == 2 and "numba.np.arraymath" in sys.modules
+    assert "scipy.linalg" not in sys.modules, "numba's arraymath imported scipy.linalg"
+    assert "scipy.linalg.cython_blas" not in sys.modules, "the import block was left behind"
     import scipy.linalg.cython_blas  # still importable after the block is removed
     dot = numba.njit(lambda a, b: np.dot(a, b))  # numba's BLAS path (gemm)
     a = np.arange(6.0).reshape(2, 3)
@@ -42,6 +45,8 @@ def test_numba_config_file_still_read(tmp_path):
 
 
 def test_render_imports_only_its_integrator(tmp_path):
+    """And a render from numba's cache (the second process) installs none of numba's
+    compile registries (numba.np.arraymath and arrayobj are among them)."""
     code = textwrap.dedent(f"""
         import sys
         from fray.cli import main
@@ -49,10 +54,12 @@ def test_render_imports_only_its_integrator(tmp_path):
               "-o", {str(tmp_path / "f.exr")!r}])
         assert "fray.engine.integrators.whitted" in sys.modules
         assert "fray.engine.integrators.path" not in sys.modules
-        print("ok")
+        print(*(m for m in ("numba.np.arraymath", "numba.np.arrayobj") if m in sys.modules))
     """)
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr[-2000:]
+    for warm in (False, True):
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr[-2000:]
+        assert not warm or r.stdout.strip() == "", r.stdout
 
 
 def test_in_process_main_restores_the_collector(tmp_path):
