@@ -17,7 +17,16 @@ from __future__ import annotations
 import numpy as np
 
 from . import quadric_layout as ql
-from .bvh_kernels import BOX, CHILD, COUNT, NODE, build_kernel, closest_kernel, occluded_kernel
+from .bvh_kernels import (
+    BINS,
+    BOX,
+    CHILD,
+    COUNT,
+    NODE,
+    build_kernel,
+    closest_kernel,
+    occluded_kernel,
+)
 from .quadric_kernels import bounds_kernel
 
 __all__ = ["BVH", "QuadricAccelerator"]
@@ -26,6 +35,19 @@ __all__ = ["BVH", "QuadricAccelerator"]
 # drops a hit that lies exactly on a primitive's box.
 _BOX_PAD = 1e-12
 _NO_ROWS = np.zeros(0, np.int64)
+
+
+def _build(rec, order, nodes, pending: int = 64) -> tuple[int, int]:
+    """`build_kernel` with its stack and scratch: (nodes made, depth). The stack of
+    ``pending`` nodes doubles whenever the tree needs more (deep, lopsided trees)."""
+    work, wbox = np.empty((pending, 4), np.int64), np.empty((pending, 12))
+    scratch = (np.empty((BINS, 12)), np.empty((BINS, 12)), np.empty((1, 12)),
+               np.empty((2, 12)), np.empty(BINS, np.int64), np.empty(BINS, np.int64))
+    state = np.zeros(3, np.int64)
+    while not build_kernel(rec, order, nodes, work, wbox, *scratch, state):
+        work = np.concatenate([work, np.empty_like(work)])
+        wbox = np.concatenate([wbox, np.empty_like(wbox)])
+    return int(state[1]), int(state[2])
 
 
 class BVH:
@@ -46,9 +68,12 @@ class BVH:
         self.order = np.arange(n, dtype=np.int64)
         slots = max(1, 2 * n - 1)
         nodes = np.empty((slots, NODE))
-        m, depth = build_kernel(np.concatenate([lo, hi], axis=1), self.order, nodes)
+        m, self.depth = _build(np.concatenate([lo, hi], axis=1), self.order, nodes)
         self.nodes = nodes[:m]
-        self.depth = int(depth)
+
+    def stacks(self) -> tuple[np.ndarray, np.ndarray]:
+        """Fresh traversal stacks (node, entry distance) for one kernel call at a time."""
+        return np.empty(self.depth + 1, np.int64), np.empty(self.depth + 1)
 
     @property
     def n_nodes(self) -> int:
@@ -181,7 +206,7 @@ class QuadricAccelerator:
 
         def work(a, e):
             closest_kernel(a, e, o, d, tm, b.nodes, self._prims, self._inv, self._order,
-                           self._n_bvh, b.depth, t, prim, normal)
+                           self._n_bvh, *b.stacks(), t, prim, normal)
         return t, prim, normal, work
 
     def occluded(self, origins, directions, tmax=np.inf, rows=None) -> np.ndarray:
@@ -199,5 +224,5 @@ class QuadricAccelerator:
         out = np.empty(n, dtype=bool)
         b = self._bvh
         self._map(lambda a, e: occluded_kernel(a, e, o, d, tm, rows, b.nodes, self._prims,
-                                               self._inv, self._n_bvh, b.depth, out), n)
+                                               self._inv, self._n_bvh, *b.stacks(), out), n)
         return out

@@ -68,35 +68,40 @@ def _merge(dst, a, src, b):  # pragma: no cover
 
 
 @njit(**_OPTS)
-def build_kernel(rec, order, nodes):  # pragma: no cover
+def build_kernel(rec, order, nodes, work, wbox, bins, right, acc, kids, bin_count,
+                 right_count, state):  # pragma: no cover
     """Build the tree over records ``rec`` (n, 6) = lo xyz, hi xyz of each box.
 
     ``rec`` and ``order`` (n,) are permuted together in place, so the binning and
     partition passes stream through memory instead of gathering; each node's box and
     centroid box come from its parent's bins, so a node costs two passes (bin,
-    partition). ``nodes`` needs room for 2n - 1 rows. Returns
-    (number of nodes, depth)."""
+    partition). ``nodes`` needs room for 2n - 1 rows.
+
+    The caller owns every array (a kernel that allocates makes numba import its array
+    implementations when the cached kernel loads: 25 ms of CPU per process, measured):
+    ``work`` (k, 4) int64 and ``wbox`` (k, 12) are the stack of pending nodes (node,
+    start, end, depth; their box + centroid box), about one node per level; ``bins``
+    and ``right`` (BINS, 12), ``acc`` (1, 12), ``kids`` (2, 12), ``bin_count`` and
+    ``right_count`` (BINS,) int64 are scratch. ``state`` (3,) int64 = pending nodes,
+    nodes made, depth, all 0 to start. Returns False when the stack is full: the caller
+    grows ``work`` and ``wbox`` (keeping their first state[0] rows) and calls again, which
+    goes on where it stopped; True when done (state[1] nodes, depth state[2])."""
     n = rec.shape[0]
     if n == 0:
-        return 0, 0
-    # pending nodes (LIFO): node, start, end, depth; and their box + centroid box. It
-    # holds about one node per level; grown by doubling if a lopsided tree needs more.
-    work = np.empty((64, 4), np.int64)
-    wbox = np.empty((64, 12))
-    _empty(wbox, 0)
-    for k in range(n):
-        _grow(wbox, 0, rec, k)
-    work[0, 0], work[0, 1], work[0, 2], work[0, 3] = 0, 0, n, 1
-    top = 1
-    n_nodes = 1
-    max_depth = 1
-    bins = np.empty((BINS, 12))
-    bin_count = np.zeros(BINS, np.int64)
-    right = np.empty((BINS, 12))  # union of bins q.. for each q
-    right_count = np.empty(BINS, np.int64)
-    acc = np.empty((1, 12))
-    kids = np.empty((2, 12))  # the chosen split's left and right box + centroid box
+        return True
+    top, n_nodes, max_depth = state[0], state[1], state[2]
+    if n_nodes == 0:
+        _empty(wbox, 0)
+        for k in range(n):
+            _grow(wbox, 0, rec, k)
+        work[0, 0], work[0, 1], work[0, 2], work[0, 3] = 0, 0, n, 1
+        top = 1
+        n_nodes = 1
+        max_depth = 1
     while top > 0:
+        if top + 1 > work.shape[0]:  # no room for this node's two children
+            state[0], state[1], state[2] = top, n_nodes, max_depth
+            return False
         top -= 1
         node, s, e, depth = work[top, 0], work[top, 1], work[top, 2], work[top, 3]
         max_depth = max(max_depth, depth)
@@ -114,8 +119,8 @@ def build_kernel(rec, order, nodes):  # pragma: no cover
         if m > MIN_SPLIT and extent > 0.0:
             nbins = min(BINS, m + 2)  # small nodes: fewer bins, less per-node overhead
             scale = nbins * (1.0 - 1e-12) / extent
-            bin_count[:nbins] = 0
             for q in range(nbins):
+                bin_count[q] = 0
                 _empty(bins, q)
             for k in range(s, e):
                 q = min(nbins - 1, int((rec[k, axis] + rec[k, 3 + axis] - c0) * scale))
@@ -178,12 +183,6 @@ def build_kernel(rec, order, nodes):  # pragma: no cover
             nodes[node, CHILD] = s
             nodes[node, COUNT] = m
             continue
-        if top + 2 > work.shape[0]:
-            work2 = np.empty((2 * work.shape[0], 4), np.int64)
-            wbox2 = np.empty((2 * work.shape[0], 12))
-            work2[:top] = work[:top]
-            wbox2[:top] = wbox[:top]
-            work, wbox = work2, wbox2
         left = n_nodes
         n_nodes += 2
         nodes[node, CHILD] = left
@@ -196,7 +195,8 @@ def build_kernel(rec, order, nodes):  # pragma: no cover
         _empty(wbox, top + 1)
         _merge(wbox, top + 1, kids, 0)
         top += 2
-    return n_nodes, max_depth
+    state[0], state[1], state[2] = 0, n_nodes, max_depth
+    return True
 
 
 @njit(**dict(_OPTS, inline="always"))
@@ -278,11 +278,10 @@ def _trace(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh,
 
 @njit(**_OPTS)
 def closest_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, order, n_bvh,
-                   depth, t_out, prim_out, normal_out):  # pragma: no cover
+                   stack_node, stack_t, t_out, prim_out, normal_out):  # pragma: no cover
     """Closest hits of rays a..b: t (inf on a miss), original primitive index (-1),
-    unit outward normal (zeros on a miss)."""
-    stack_node = np.empty(depth + 1, np.int64)
-    stack_t = np.empty(depth + 1)
+    unit outward normal (zeros on a miss). ``stack_node`` (int64) and ``stack_t`` hold
+    depth + 1 entries, the caller's (see `build_kernel` on why kernels allocate none)."""
     for r in range(a, b):
         ox, oy, oz = origins[r, 0], origins[r, 1], origins[r, 2]
         dx, dy, dz = dirs[r, 0], dirs[r, 1], dirs[r, 2]
@@ -300,12 +299,11 @@ def closest_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, order, n_bvh,
 
 
 @njit(**_OPTS)
-def occluded_kernel(a, b, origins, dirs, tmax, rows, nodes, prims, inv, n_bvh, depth,
-                    out):  # pragma: no cover
+def occluded_kernel(a, b, origins, dirs, tmax, rows, nodes, prims, inv, n_bvh, stack_node,
+                    stack_t, out):  # pragma: no cover
     """True for rays a..b that hit anything in (0, tmax] (stops at the first hit); with
-    ``rows`` not empty, item r is ray rows[r] (gathered here, not copied first)."""
-    stack_node = np.empty(depth + 1, np.int64)
-    stack_t = np.empty(depth + 1)
+    ``rows`` not empty, item r is ray rows[r] (gathered here, not copied first). Stacks
+    as in `closest_kernel`."""
     gather = rows.shape[0] > 0
     for r in range(a, b):
         k = rows[r] if gather else r

@@ -162,7 +162,7 @@ def _box(p, i, ox, oy, oz, dx, dy, dz, dlen, tmax):  # pragma: no cover
         o = ox if ax == 0 else (oy if ax == 1 else oz)
         d = dx if ax == 0 else (dy if ax == 1 else dz)
         lo, hi = p[i, BOX_LO + ax], p[i, BOX_HI + ax]
-        size += (hi - lo) ** 2
+        size += (hi - lo) * (hi - lo)  # not ** 2: numba's int power brings modules to load
         m = o - 0.5 * (lo + hi)
         dist += m * m
         if d == 0.0:

@@ -9,7 +9,8 @@ import pytest
 
 import fray
 from fray.engine import quadric_layout as ql
-from fray.engine.bvh import BVH, QuadricAccelerator
+from fray.engine.bvh import BVH, QuadricAccelerator, _build
+from fray.engine.bvh_kernels import NODE
 from fray.engine.embree import MeshAccelerator
 from fray.engine.quadric_kernels import brute_force_kernel
 from fray.geometry.primitives import cone as cone_mesh
@@ -95,6 +96,19 @@ def test_tree_is_well_formed():
                 stack.append((ch, dep + 1))
     assert (covered == 1).all() and depth == b.depth
     assert b.depth < 40
+
+
+def test_build_resumes_when_its_stack_is_full():
+    """A pending-node stack of one row grows and the build goes on: the same tree."""
+    rng = np.random.default_rng(4)
+    c = rng.uniform(-1, 1, (3000, 3))
+    lo, hi = c - 0.01, c + 0.01
+    b = BVH(lo, hi)
+    order, nodes = np.arange(3000), np.empty((5999, NODE))
+    m, depth = _build(np.concatenate([lo, hi], axis=1), order, nodes, pending=1)
+    assert (m, depth) == (b.n_nodes, b.depth) and depth > 8
+    np.testing.assert_array_equal(nodes[:m], b.nodes)
+    np.testing.assert_array_equal(order, b.order)
 
 
 def test_degenerate_scenes():
