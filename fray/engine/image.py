@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import re
+import threading
 from collections.abc import Iterator, Mapping
 from contextlib import ExitStack
 from pathlib import Path
@@ -36,6 +37,31 @@ DEPTH_MISS = np.finfo(np.float32).max
 # Channels kept 32-bit in half files: ids must survive exactly (half is exact only up to
 # 2048), and half tops out at 65504 and has 11-bit precision, too little for depth.
 _FULL_FLOAT = ("object.id", "depth.Z")
+
+class _Background(threading.Thread):
+    """``fn(*args, **kwargs)`` on its own thread; `result` joins it and re-raises.
+
+    The PNG preview is encoded while the EXR is written: both release the GIL (numpy,
+    zlib, OpenEXR), so on a second core the save takes the longer of the two."""
+
+    def __init__(self, fn, *args, **kwargs) -> None:
+        super().__init__(name="fray-save", daemon=True)
+        self._call = (fn, args, kwargs)
+        self._error: BaseException | None = None
+        self.start()
+
+    def run(self) -> None:
+        fn, args, kwargs = self._call
+        try:
+            fn(*args, **kwargs)
+        except BaseException as exc:  # re-raised on the caller's thread
+            self._error = exc
+
+    def result(self) -> None:
+        self.join()
+        if self._error is not None:
+            raise self._error
+
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _INT_KEYS = ("spp", "seed", "width", "height", "rows_done", "step_limit_rays", "nan_rays")
@@ -212,9 +238,17 @@ class Image:
             check_exposure(exposure)  # before any file is touched
         with ExitStack() as stack:
             temps = [stack.enter_context(atomic_write(target)) for target in targets]
-            write_exr(temps[0], self.exr_channels(), metadata, half=half, full_float=_FULL_FLOAT)
-            if preview:
-                write_png(temps[1], self.beauty, exposure=exposure, metadata=metadata)
+            png = _Background(write_png, temps[1], self.beauty, exposure=exposure,
+                              metadata=metadata) if preview else None
+            try:
+                write_exr(temps[0], self.exr_channels(), metadata, half=half,
+                          full_float=_FULL_FLOAT)
+            except BaseException:
+                if png is not None:
+                    png.join()  # before the temporary files are removed
+                raise
+            if png is not None:
+                png.result()
         return targets
 
     @classmethod

@@ -1,5 +1,7 @@
 """Image: the render result, its EXR channel layout, PNG preview and EXR round trip."""
 
+import time
+
 import numpy as np
 import pytest
 from PIL import Image as PILImage
@@ -162,6 +164,25 @@ def test_failed_preview_leaves_neither_file(tmp_path, monkeypatch):
     with pytest.raises(RuntimeError, match="disk full"):
         _image().save(tmp_path / "r.exr")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_failed_exr_waits_for_the_preview_and_leaves_neither_file(tmp_path, monkeypatch):
+    """The PNG is written on a second thread meanwhile: joined before the temporary
+    files go, and the EXR's error is the one raised."""
+    written, real_png = [], image_module.write_png
+
+    def slow_png(*args, **kwargs):
+        time.sleep(0.2)  # still writing when the EXR fails
+        written.append(real_png(*args, **kwargs))
+
+    def broken(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(image_module, "write_png", slow_png)
+    monkeypatch.setattr(image_module, "write_exr", broken)
+    with pytest.raises(OSError, match="disk full"):
+        _image().save(tmp_path / "r.exr")
+    assert len(written) == 1 and list(tmp_path.iterdir()) == []
 
 
 def test_failed_save_keeps_previous_files(tmp_path, monkeypatch):
