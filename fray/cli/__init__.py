@@ -9,46 +9,68 @@ from __future__ import annotations
 
 import argparse
 import gc
+import importlib
 import os
 import sys
 import traceback
 import warnings
 
-from . import animate, image, imageproc, mesh, preview, render, swatches, warmup
 from .common import EXIT_BAD_INPUT, CliError, Parser, one_line
-from .imageproc import _FILTER_OPS  # noqa: F401  (its test keeps the help text in step)
 
 __all__ = ["CliError", "main"]
 
+# Each command family is a module of this package, imported only when its parser or its
+# command is needed: a `fray render` builds and imports the render family alone
+# (~15 ms of CPU less per process, measured). PARSERS lists, in `fray --help` order, the
+# function adding each family's parsers with the commands it adds; COMMANDS the function
+# running each command.
+PARSERS = [
+    ("render", "add_parsers", ("render", "scenes", "info")),
+    ("animate", "_animate_parser", ("animate",)),
+    ("image", "_image_parser", ("image",)),
+    ("warmup", "_warmup_parser", ("warmup",)),
+    ("swatches", "_swatches_parser", ("swatches",)),
+    ("mesh", "_mesh_parser", ("mesh",)),
+    ("mesh", "_particles_parser", ("particles",)),
+    ("imageproc", "_filter_parser", ("filter",)),
+    ("imageproc", "_synth_parser", ("synth",)),
+    ("imageproc", "_snake_parser", ("snake",)),
+    ("preview", "_preview_parser", ("preview",)),
+]
 
-def _parser():
+COMMANDS = {
+    "render": ("render", "_render"), "scenes": ("render", "_scenes"),
+    "info": ("render", "_info"), "image": ("image", "_image"),
+    "swatches": ("swatches", "_swatches"), "mesh": ("mesh", "_mesh"),
+    "particles": ("mesh", "_particles"), "filter": ("imageproc", "_filter"),
+    "synth": ("imageproc", "_synth"), "snake": ("imageproc", "_snake"),
+    "warmup": ("warmup", "_warmup"), "animate": ("animate", "_animate"),
+    "preview": ("preview", "_preview"),
+}
+
+
+def _function(module: str, name: str):
+    return getattr(importlib.import_module(f".{module}", __name__), name)
+
+
+def _parser(only: str | None = None):
+    """The parser of every command, or with ``only`` of that command's family alone."""
     debug = Parser(add_help=False)
     debug.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                        help="show the traceback of an error (also FRAY_DEBUG=1)")
     p = Parser(prog="fray", description="Render scenes written as Python functions.",
                parents=[debug])
     sub = p.add_subparsers(dest="command")
-    render.add_parsers(sub, debug)
-    animate._animate_parser(sub, debug)
-    image._image_parser(sub, debug)
-    warmup._warmup_parser(sub, debug)
-    swatches._swatches_parser(sub, debug)
-    mesh._mesh_parser(sub, debug)
-    mesh._particles_parser(sub, debug)
-    imageproc._filter_parser(sub, debug)
-    imageproc._synth_parser(sub, debug)
-    imageproc._snake_parser(sub, debug)
-    preview._preview_parser(sub, debug)
+    for module, name, commands in PARSERS:
+        if only is None or only in commands:
+            _function(module, name)(sub, debug)
     return p
 
 
-COMMANDS = {
-    "render": render._render, "scenes": render._scenes, "info": render._info,
-    "image": image._image, "swatches": swatches._swatches, "mesh": mesh._mesh,
-    "particles": mesh._particles, "filter": imageproc._filter, "synth": imageproc._synth,
-    "snake": imageproc._snake, "warmup": warmup._warmup, "animate": animate._animate,
-    "preview": preview._preview,
-}
+def __getattr__(name):
+    if name == "_FILTER_OPS":  # its test keeps the help text in step
+        return _function("imageproc", "_FILTER_OPS")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _debugging(argv) -> bool:
@@ -56,18 +78,22 @@ def _debugging(argv) -> bool:
 
 
 def _run(argv) -> int:
-    args = _parser().parse_args(argv)
+    # The first word is the command, if it is one (the only option before it is --debug);
+    # anything else (help, a mistake) gets the parser of every command.
+    first = next((a for a in argv if not a.startswith("-")), None)
+    args = _parser(first if first in COMMANDS else None).parse_args(argv)
     if args.command is None:
-        args = _parser().parse_args(["render", *argv])
+        args = _parser("render").parse_args(["render", *argv])
+    run = _function(*COMMANDS[args.command])
     if args.command != "render":
-        return COMMANDS[args.command](args)
+        return run(args)
     # A render's scene and build make few cycles but many objects, and the collector's
     # full passes over them cost more than they free (fern depth 10: 0.7 of 2.5 s CPU,
     # same peak memory; measured); reference counting frees the rest.
     enabled = gc.isenabled()
     gc.disable()
     try:
-        return COMMANDS[args.command](args)
+        return run(args)
     finally:
         if enabled:
             gc.enable()
