@@ -11,6 +11,10 @@ each child), and the load average at the start and end (other work on the machin
 inflates wall times; CPU times less so). `--only fern` runs the fern rows alone;
 `--before DIR` also runs the `fray render` of another checkout (e.g. a `git archive` of
 main) in the same alternation, with its own numba cache, as a "before" column.
+`--pyc` lets the fray processes cache their bytecode, as a user's install does (this
+environment may set PYTHONDONTWRITEBYTECODE=1, and then every fray module is compiled
+from source in every process: ~0.05 s of CPU), in a temporary PYTHONPYCACHEPREFIX; an
+untimed run of each checkout comes first.
 """
 
 from __future__ import annotations
@@ -94,21 +98,28 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="skip fern 11 and galaxy 1M")
     ap.add_argument("--only", choices=("fern", "galaxy"), help="one scene's rows")
     ap.add_argument("--before", type=Path, help="another checkout, timed alternately")
+    ap.add_argument("--pyc", action="store_true",
+                    help="let Python cache bytecode (unset PYTHONDONTWRITEBYTECODE)")
     args = ap.parse_args()
     pov = shutil.which("povray")
     cases = [c for c in CASES if not (args.quick and c[2] in (11, 1_000_000))
              and args.only in (None, c[0])]
-    print(f"load average at start: {os.getloadavg()[0]:.1f}")
+    print(f"load average at start: {os.getloadavg()[0]:.1f}; bytecode cached: "
+          f"{args.pyc or 'PYTHONDONTWRITEBYTECODE' not in os.environ}")
     print("| scene | objects | scene() s | build s | trace s | fray whole s (CPU s) "
           "| fray peak MiB | POV-Ray whole s (CPU s) | POV-Ray peak MiB "
           "| fray / POV-Ray wall (CPU) | build us/object | peak KiB/object |"
           + (" before whole s (CPU s) | before / POV-Ray wall (CPU) |" if args.before else ""))
     print("| --- " * (14 if args.before else 12) + "|")
     with tempfile.TemporaryDirectory() as tmp:
+        if args.pyc:  # in a folder of its own: the checkouts' trees stay without .pyc
+            os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+            os.environ["PYTHONPYCACHEPREFIX"] = f"{tmp}/pyc"
         for name, key, value in cases:
             st = _stages(name, key, value)
             fw, fm, fc, pw, pm, pc, bw, bc = [], [], [], [], [], [], [], []
-            if args.before:  # fills its numba cache
+            _fray(name, key, value, f"{tmp}/fray.exr")  # untimed: caches filled
+            if args.before:
                 _fray(name, key, value, f"{tmp}/before.exr", args.before)
             for _ in range(args.runs):
                 if args.before:
