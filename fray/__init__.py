@@ -96,8 +96,32 @@ def _load_cached_kernels_lean():
     CPUContext.load_additional_registries = load_additional_registries
 
 
+def _runtime_in_background():
+    """Compile numba's runtime (NRT) on a second thread while fray's modules import.
+
+    The first cached kernel load needs it; its ~20 ms of CPU are LLVM work, which
+    releases the GIL, so on an idle core it overlaps the imports. The target context is
+    made here, on the importing thread, as the first njit would. Not a daemon thread:
+    the interpreter waits for it before exit, never leaving it inside LLVM then."""
+    import threading
+
+    from numba.core.registry import cpu_target
+    from numba.core.runtime import rtsys
+
+    ctx = cpu_target.target_context
+
+    def run():
+        try:
+            rtsys.initialize(ctx)
+        except Exception:  # the first kernel load tries again, and reports
+            pass
+
+    threading.Thread(target=run, name="fray-nrt").start()
+
+
 _import_numba_lean()
 _load_cached_kernels_lean()
+_runtime_in_background()
 
 from ._version import __version__  # noqa: E402
 from .engine.image import Image  # noqa: E402
