@@ -23,6 +23,12 @@ _os.environ.setdefault(
 # milliseconds on a loaded machine (measured 7 ms vs 0.01 ms passive).
 _os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
+# NumPy's OpenBLAS starts a thread per core at import, and those spin before they sleep:
+# 0.03-0.05 s of CPU per process on 2 cores (measured), more with more cores. fray's BLAS
+# calls are 4x4 transforms and (n, 3) products, which gain nothing from threads; a user's
+# own setting wins. Only effective when fray is imported before NumPy (the `fray` command).
+_os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 # numba would pick its TBB layer (embreex ships libtbb), whose finalize spins at process
 # exit: measured 1.5 minutes after the last test on a loaded 2-core machine, and the
 # `fray` process lingers the same way. OpenMP first, then numba's own workqueue.

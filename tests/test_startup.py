@@ -3,6 +3,7 @@ imported by fray, numba's compile registries installed only when something compi
 yet numba's BLAS-backed np.dot still right (checked against NumPy)."""
 
 import gc
+import os
 import subprocess
 import sys
 import textwrap
@@ -33,6 +34,16 @@ FRESH = textwrap.dedent("""
 def test_fresh_import_leaves_collector_and_scipy_alone():
     r = subprocess.run([sys.executable, "-c", FRESH], capture_output=True, text=True)
     assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr[-2000:]
+
+
+def test_openblas_is_single_threaded_unless_the_user_says_otherwise():
+    """Its threads spin at NumPy's import (0.03-0.05 s of CPU); fray imported first."""
+    code = "import os, fray, numpy; print(os.environ['OPENBLAS_NUM_THREADS'])"
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    for given, want in ((None, "1"), ("3", "3")):
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           env=env if given is None else {**env, "OPENBLAS_NUM_THREADS": given})
+        assert r.returncode == 0 and r.stdout.strip() == want, r.stderr[-2000:]
 
 
 def test_numba_config_file_still_read(tmp_path):
