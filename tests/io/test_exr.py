@@ -1,9 +1,11 @@
 """EXR round trips, checked against OpenEXR's own reader and, if installed, exrheader."""
 
+import os
 import shutil
 import subprocess
 
 import numpy as np
+import OpenEXR
 import pytest
 
 from fray.io.atomic import OutputError
@@ -178,3 +180,23 @@ def test_exrheader_reads_file(tmp_path):
     assert 'spp (type string): "16"' in out
     assert 'render_time (type string): "0.1"' in out
     assert f"dataWindow (type box2i): (0 0) - ({W - 1} {H - 1})" in out
+
+
+def test_threaded_compression_writes_the_same_bytes(tmp_path, monkeypatch):
+    """write_exr sizes OpenEXR's pool to the cores, unless the process chose a size."""
+    rng = np.random.default_rng(5)
+    channels = {c: rng.random((100, 37), dtype=np.float32) for c in "RGB"}
+    before = OpenEXR.global_thread_count()
+    try:
+        files = []
+        for count in (1, 3):  # a size the process chose is kept
+            OpenEXR.set_global_thread_count(count)
+            files.append(write_exr(tmp_path / f"t{count}.exr", channels).read_bytes())
+            assert OpenEXR.global_thread_count() == count
+        OpenEXR.set_global_thread_count(0)  # OpenEXR's default: no pool
+        monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3}, raising=False)
+        files.append(write_exr(tmp_path / "t.exr", channels).read_bytes())
+        assert OpenEXR.global_thread_count() == 4
+        assert files[0] == files[1] == files[2]
+    finally:
+        OpenEXR.set_global_thread_count(before)
