@@ -102,7 +102,8 @@ def _job(args, path, threads):
     from ..scene.loader import parse_sets
 
     return make_job(path, parse_sets(args.sets), width=args.width, height=args.height,
-                    spp=args.spp, seed=args.seed, integrator=args.integrator, aa=args.aa,
+                    spp=args.spp, seed=args.seed, integrator=args.integrator,
+                    sampler=getattr(args, "sampler", None), aa=args.aa,
                     aa_depth=args.aa_depth, half=args.half, denoise=args.denoise,
                     fps=getattr(args, "fps", 24.0), threads=threads)
 

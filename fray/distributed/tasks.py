@@ -18,7 +18,7 @@ import hashlib
 import json
 import time
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 __all__ = ["Job", "make_job", "frame_key", "tile_key", "render_tile", "render_frame"]
@@ -39,6 +39,7 @@ class Job:
     spp: int = 1
     seed: int = 0
     integrator: str | None = None  # None: the scene's own
+    sampler: str | None = None  # None: the scene's own
     aa: float | None = None
     aa_depth: int = 2
     half: bool = False
@@ -51,7 +52,7 @@ class Job:
         if not self.token:
             text = json.dumps([self.digest, self.params, self.width, self.height, self.spp,
                                self.seed, self.integrator, self.aa, self.aa_depth, self.half,
-                               self.fps, self.denoise])
+                               self.fps, self.denoise, self.sampler])
             object.__setattr__(self, "token", hashlib.sha256(text.encode()).hexdigest()[:8])
 
 
@@ -91,11 +92,13 @@ def _scene(job: Job, t=None, frame=None):
     if digest != job.digest:
         raise SceneError(f"{path}: the scene file on this worker differs from the client's "
                          "(edited meanwhile, or not a shared folder)")
-    key = (job.digest, job.params, t, frame)
+    key = (job.digest, job.params, job.sampler, t, frame)
     if key in _scenes:
         _scenes.move_to_end(key)
         return _scenes[key]
     scene, _ = load_scene(str(path), dict(ast.literal_eval(job.params)), t=t, frame=frame)
+    if job.sampler:  # --sampler, as `fray render` applies it
+        scene = replace(scene, sampler=job.sampler)
     kept = _scenes[key] = [scene, None]
     while len(_scenes) > _KEEP:
         _scenes.popitem(last=False)

@@ -90,3 +90,11 @@ def test_screw_twists_with_t_and_is_the_still_at_t0(warm):
     still = img()
     assert same_pixels(img(t=0.0, frame=0), still)
     assert not np.array_equal(img(t=1.25, frame=30).beauty, still.beauty)
+
+
+@pytest.mark.parametrize("sampler", ["independent", "sobol"])
+def test_animate_passes_the_sampler_to_its_frames(warm, tmp_path, sampler):
+    out = tmp_path / "frame_####.exr"
+    assert main(["animate", str(MOVING), "--frames", "0:1", "-W", str(W), "-H", str(H),
+                 "--integrator", "path", "--sampler", sampler, "-o", str(out), "--quiet"]) == 0
+    assert fray.Image.load(tmp_path / "frame_0000.exr").metadata["sampler"] == sampler
