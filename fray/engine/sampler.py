@@ -23,6 +23,7 @@ one coordinate of a pair, whose other coordinate may serve another 1D decision.
 import numba
 import numpy as np
 
+from ..scene.values import check_choice
 from .rng import _G, _mix, uniform
 
 __all__ = ["INDEPENDENT", "SOBOL", "SAMPLERS", "draw", "draw2", "sobol2", "code", "used"]
@@ -149,8 +150,4 @@ def used(scene, integrator):
 
 def code(name):
     """The kernels' int for sampler `name`; a ValueError naming the choices."""
-    try:
-        return SAMPLERS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown sampler {name!r}; choose from "
-                         f"{', '.join(sorted(SAMPLERS))}") from None
+    return check_choice(SAMPLERS, name, "sampler")

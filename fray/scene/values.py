@@ -8,8 +8,8 @@ import numbers
 
 import numpy as np
 
-__all__ = ["MAX_BRIGHTNESS", "MAX_COORDINATE", "check_colour", "check_count", "check_number",
-           "check_vector"]
+__all__ = ["MAX_BRIGHTNESS", "MAX_COORDINATE", "check_choice", "check_colour", "check_count",
+           "check_number", "check_vector"]
 
 # The largest colour component or light intensity accepted. Products of a few such values
 # (colour x intensity / distance**2 x albedo) must stay far below float32's 3.4e38, where
@@ -35,6 +35,16 @@ def check_number(value, what: str, low: float | None = None, high: float | None 
     if high is not None and v > high:
         raise ValueError(f"{what} must be at most {high:g}, got {value}")
     return v
+
+
+def check_choice(table, name, what: str):
+    """``table[name]``, or a ValueError naming the choices (a misspelt integrator or
+    sampler names every valid one)."""
+    try:
+        return table[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown {what} {name!r}; choose from "
+                         f"{', '.join(sorted(table))}") from None
 
 
 def check_count(value, what: str, high: int) -> int:

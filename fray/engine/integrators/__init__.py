@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from importlib import import_module
 
+from ...scene.values import check_choice
+
 __all__ = ["INTEGRATORS", "get_integrator"]
 
 
@@ -34,8 +36,4 @@ INTEGRATORS = _Registry(whitted=".whitted:radiance", path=".path:radiance")
 
 def get_integrator(name):
     """The integrator function registered as `name`; a ValueError naming the choices."""
-    try:
-        return INTEGRATORS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown integrator {name!r}; choose from "
-                         f"{', '.join(sorted(INTEGRATORS))}") from None
+    return check_choice(INTEGRATORS, name, "integrator")
