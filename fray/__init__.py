@@ -1,9 +1,7 @@
 """fray: a ray tracer for scenes written as Python functions."""
 
-import contextlib as _contextlib
 import gc as _gc
 import os as _os
-import sys as _sys
 
 # Importing fray (numba above all) makes some 300,000 long-lived objects; with the cyclic
 # collector on, each full collection meanwhile scans all made so far: 0.13 s of CPU per
@@ -34,100 +32,9 @@ _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 # `fray` process lingers the same way. OpenMP first, then numba's own workqueue.
 _os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
 
+from . import _numba  # noqa: E402  (after the environment above, before any kernel)
 
-@_contextlib.contextmanager
-def _unimportable(names):
-    """Make the modules ``names`` that are not imported yet fail to import, for a block."""
-    blocked = [name for name in names if name not in _sys.modules]
-    for name in blocked:
-        _sys.modules[name] = None  # import fails fast, like a missing module
-    try:
-        yield
-    finally:
-        for name in blocked:
-            if name in _sys.modules and _sys.modules[name] is None:
-                del _sys.modules[name]
-
-
-def _import_numba_lean():
-    """Import numba without scipy or yaml; numba's array implementations come later.
-
-    numba's import imports scipy only to check its version, and yaml only to read a
-    `.numba_config.yaml` in the working folder (10 + 11 ms of CPU per process, measured):
-    yaml is blocked only where there is no such file, so a config file still works.
-    """
-    blocks = ["scipy"] + ([] if _os.path.isfile(".numba_config.yaml") else ["yaml"])
-    with _unimportable(blocks):
-        import numba  # noqa: F401
-
-
-def _load_cached_kernels_lean():
-    """Load cached CPU kernels without numba's compile registries; install those lean.
-
-    numba refreshes its target context before every cache load: the first refresh
-    imports and installs its ~2,300 typing and lowering implementations (0.1 s of CPU
-    per process, and 0.05 s more for numba.np.arraymath, measured on the fern), which
-    only compiling needs. Rebuilding a cached kernel needs the runtime's symbols (NRT)
-    alone; every compile refreshes the context itself (numba's CompilerBase), and so
-    does a lowering miss. Other targets' caches (CUDA) keep numba's own path.
-
-    That first refresh, when a compile comes, imports numba.np.arraymath with scipy
-    blocked: arraymath imports scipy.linalg (0.1-0.2 s of CPU) only to decide whether
-    np.convolve and np.correlate may call BLAS; fray's kernels call neither, and they
-    take numba's own loop. np.dot and np.linalg check BLAS again when a kernel using
-    them compiles, and find scipy then.
-    """
-    from numba.core import caching
-    from numba.core.cpu import CPUContext
-    from numba.core.runtime import rtsys
-
-    full_load = caching.Cache.load_overload
-    registries = CPUContext.load_additional_registries
-
-    def load_overload(self, sig, target_context):
-        if type(target_context) is not CPUContext:
-            return full_load(self, sig, target_context)
-        rtsys.initialize(target_context)
-        with self._guard_against_spurious_io_errors():
-            return self._load_overload(sig, target_context)
-
-    def load_additional_registries(self):
-        if "numba.np.arraymath" not in _sys.modules:
-            with _unimportable(["scipy", "scipy.linalg.cython_blas"]):
-                import numba.np.arraymath  # noqa: F401
-        registries(self)
-
-    load_overload.__doc__ = full_load.__doc__
-    caching.Cache.load_overload = load_overload
-    CPUContext.load_additional_registries = load_additional_registries
-
-
-def _runtime_in_background():
-    """Compile numba's runtime (NRT) on a second thread while fray's modules import.
-
-    The first cached kernel load needs it; its ~20 ms of CPU are LLVM work, which
-    releases the GIL, so on an idle core it overlaps the imports. The target context is
-    made here, on the importing thread, as the first njit would. Not a daemon thread:
-    the interpreter waits for it before exit, never leaving it inside LLVM then."""
-    import threading
-
-    from numba.core.registry import cpu_target
-    from numba.core.runtime import rtsys
-
-    ctx = cpu_target.target_context
-
-    def run():
-        try:
-            rtsys.initialize(ctx)
-        except Exception:  # the first kernel load tries again, and reports
-            pass
-
-    threading.Thread(target=run, name="fray-nrt").start()
-
-
-_import_numba_lean()
-_load_cached_kernels_lean()
-_runtime_in_background()
+_numba.steer()
 
 from ._version import __version__  # noqa: E402
 from .engine.image import Image  # noqa: E402

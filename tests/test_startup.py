@@ -1,6 +1,7 @@
-"""What the start-up shortcuts leave behind: the collector as it was, scipy.linalg not
-imported by fray, numba's compile registries installed only when something compiles,
-yet numba's BLAS-backed np.dot still right (checked against NumPy)."""
+"""What the start-up shortcuts leave behind: the collector as it was (its objects in the
+oldest generation), scipy.linalg not imported by fray, numba's compile registries
+installed only when something compiles, yet numba's BLAS-backed np.dot still right
+(checked against NumPy), and cached kernels that still link into new compiles."""
 
 import gc
 import os
@@ -84,3 +85,28 @@ def test_in_process_main_restores_the_collector(tmp_path):
         assert not gc.isenabled()  # a caller's choice is kept
     finally:
         gc.enable()
+
+
+LINKED = textwrap.dedent("""
+    import sys
+    import numba
+    from fray.expr.noise import perlin
+    warm = sys.argv[1] == "warm"
+    want = perlin(0.3, 1.7, -2.2)  # from the cache in the warm process
+    library = perlin.overloads[perlin.signatures[0]].library
+    assert hasattr(library, "_fray_bitcode") == warm, "warm loads keep bitcode unparsed"
+    twice = numba.njit(lambda x, y, z: 2.0 * perlin(x, y, z))  # links perlin's library
+    assert twice(0.3, 1.7, -2.2) == 2.0 * want != 0.0
+    assert not hasattr(library, "_fray_bitcode") and library._shared_module is not None
+    print("ok")
+""")
+
+
+def test_cached_kernel_links_into_a_new_compile(tmp_path):
+    """A fray kernel loaded from the cache has its linking bitcode parsed only when a
+    compile links it in, and the new compile still calls it right."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    for warm in ("cold", "warm"):
+        r = subprocess.run([sys.executable, "-c", LINKED, warm], capture_output=True,
+                           text=True, env=env)
+        assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr[-2000:]

@@ -1,0 +1,165 @@
+"""numba steered for a short start-up: imported without scipy or yaml, cached kernels
+loaded without its compile registries or their linking bitcode, its runtime compiled
+on a thread. `steer()` runs once, from `import fray`, after the environment is set.
+See docs/architecture.md, "Process start-up"."""
+
+import contextlib
+import os
+import sys
+
+# The kind of a cached library that carries its defined symbol names (fray's kernels
+# only): its linking bitcode is parsed only when a compile links it in.
+_NAMED = "object+symbols (fray)"
+
+
+@contextlib.contextmanager
+def _unimportable(names):
+    """Make the modules ``names`` that are not imported yet fail to import, for a block."""
+    blocked = [name for name in names if name not in sys.modules]
+    for name in blocked:
+        sys.modules[name] = None  # import fails fast, like a missing module
+    try:
+        yield
+    finally:
+        for name in blocked:
+            if name in sys.modules and sys.modules[name] is None:
+                del sys.modules[name]
+
+
+def _import_numba_lean():
+    """Import numba without scipy or yaml; numba's array implementations come later.
+
+    numba's import imports scipy only to check its version, and yaml only to read a
+    `.numba_config.yaml` in the working folder (10 + 11 ms of CPU per process, measured):
+    yaml is blocked only where there is no such file, so a config file still works.
+    """
+    blocks = ["scipy"] + ([] if os.path.isfile(".numba_config.yaml") else ["yaml"])
+    with _unimportable(blocks):
+        import numba  # noqa: F401
+
+
+def _load_cached_kernels_lean():
+    """Load cached CPU kernels without numba's compile registries; install those lean.
+
+    numba refreshes its target context before every cache load: the first refresh
+    imports and installs its ~2,300 typing and lowering implementations (0.1 s of CPU
+    per process, and 0.05 s more for numba.np.arraymath, measured on the fern), which
+    only compiling needs. Rebuilding a cached kernel needs the runtime's symbols (NRT)
+    alone; every compile refreshes the context itself (numba's CompilerBase), and so
+    does a lowering miss. Other targets' caches (CUDA) keep numba's own path.
+
+    That first refresh, when a compile comes, imports numba.np.arraymath with scipy
+    blocked: arraymath imports scipy.linalg (0.1-0.2 s of CPU) only to decide whether
+    np.convolve and np.correlate may call BLAS; fray's kernels call neither, and they
+    take numba's own loop. np.dot and np.linalg check BLAS again when a kernel using
+    them compiles, and find scipy then.
+    """
+    from numba.core import caching
+    from numba.core.cpu import CPUContext
+    from numba.core.runtime import rtsys
+
+    full_load = caching.Cache.load_overload
+    registries = CPUContext.load_additional_registries
+
+    def load_overload(self, sig, target_context):
+        if type(target_context) is not CPUContext:
+            return full_load(self, sig, target_context)
+        rtsys.initialize(target_context)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    def load_additional_registries(self):
+        if "numba.np.arraymath" not in sys.modules:
+            with _unimportable(["scipy", "scipy.linalg.cython_blas"]):
+                import numba.np.arraymath  # noqa: F401
+        registries(self)
+
+    load_overload.__doc__ = full_load.__doc__
+    caching.Cache.load_overload = load_overload
+    CPUContext.load_additional_registries = load_additional_registries
+
+
+def _link_bitcode_on_demand():
+    """Cache fray's kernels with their symbol names; parse their bitcode only to link.
+
+    numba caches a kernel as its object code plus the bitcode another compile links in
+    to inline it, and every load parses that bitcode (LLVM) only to list the symbols it
+    defines: half the CPU of a warm render's kernel loads (38 of 77 ms on the 8x6
+    screw, measured). For kernels of fray's own modules the cache entry carries those
+    names, listed at save by numba's own `_load_defined_symbols`; a load registers
+    them and keeps the bitcode as bytes, parsed when a compile first links the kernel
+    in (numba's `_get_module_for_linking`). Other functions, and entries cached before,
+    keep numba's format and path: a process without fray reads every other entry.
+    """
+    import types
+
+    import llvmlite.binding as ll
+    from numba.core import caching, codegen
+
+    full_reduce = caching.CompileResultCacheImpl.reduce
+    full_unserialize = codegen.CPUCodeLibrary._unserialize.__func__
+    full_linking = codegen.CPUCodeLibrary._get_module_for_linking
+
+    def reduce(self, cres):
+        payload = full_reduce(self, cres)
+        name, kind, data = payload[0]
+        if kind != "object" or not cres.fndesc.modname.startswith("fray."):
+            return payload
+        listed = types.SimpleNamespace(_defined_symbols=set())
+        codegen.JitEngine._load_defined_symbols(listed, cres.library._get_module_for_linking())
+        return ((name, _NAMED, (*data, sorted(listed._defined_symbols))), *payload[1:])
+
+    def unserialize(cls, codegen_, state):
+        name, kind, data = state
+        if kind != _NAMED:
+            return full_unserialize(cls, codegen_, state)
+        object_code, bitcode, symbols = data
+        self = codegen_.create_library(name)
+        self.enable_object_caching()
+        self._set_compiled_object(object_code)
+        self._fray_bitcode = bitcode
+        self._finalize_final_module()
+        codegen_._engine._defined_symbols.update(symbols)
+        return self
+
+    def get_module_for_linking(self):
+        bitcode = self.__dict__.pop("_fray_bitcode", None)
+        if bitcode is not None:
+            self._shared_module = ll.parse_bitcode(bitcode)
+        return full_linking(self)
+
+    get_module_for_linking.__doc__ = full_linking.__doc__
+    caching.CompileResultCacheImpl.reduce = reduce
+    codegen.CPUCodeLibrary._unserialize = classmethod(unserialize)
+    codegen.CPUCodeLibrary._get_module_for_linking = get_module_for_linking
+
+
+def _runtime_in_background():
+    """Compile numba's runtime (NRT) on a second thread while fray's modules import.
+
+    The first cached kernel load needs it; its ~20 ms of CPU are LLVM work, which
+    releases the GIL, so on an idle core it overlaps the imports. The target context is
+    made here, on the importing thread, as the first njit would. Not a daemon thread:
+    the interpreter waits for it before exit, never leaving it inside LLVM then."""
+    import threading
+
+    from numba.core.registry import cpu_target
+    from numba.core.runtime import rtsys
+
+    ctx = cpu_target.target_context
+
+    def run():
+        try:
+            rtsys.initialize(ctx)
+        except Exception:  # the first kernel load tries again, and reports
+            pass
+
+    threading.Thread(target=run, name="fray-nrt").start()
+
+
+def steer():
+    """All of the above, once, before any fray kernel module is imported."""
+    _import_numba_lean()
+    _load_cached_kernels_lean()
+    _link_bitcode_on_demand()
+    _runtime_in_background()
