@@ -83,6 +83,20 @@ from .scene.materials import Material, glass, matte, metal, mirror, plastic  # n
 from .scene.objects import Group, Object, group, implicit, obj  # noqa: E402
 from .scene.scene import Scene, Sky  # noqa: E402
 
+
+def _age_collector():
+    """Move every object the collector tracks to its oldest generation, unscanned.
+
+    Objects made while the collector is off wait in the youngest generation, and the
+    first collection after it is back scans them all (~88,000 after this import: 20-70
+    ms, measured); in the oldest (freeze + unfreeze) only a full collection scans them,
+    as it would by then anyway. Skipped where the process froze objects of its own."""
+    if not _gc.get_freeze_count():
+        _gc.freeze()
+        _gc.unfreeze()
+
+
+_age_collector()
 if _gc_was_enabled:
     _gc.enable()
 

@@ -15,6 +15,8 @@ FRESH = textwrap.dedent("""
     import gc, sys
     import fray
     assert gc.isenabled(), "import fray left the collector off"
+    assert len(gc.get_objects(0)) < 20000, "the import's objects wait in the youngest"
+    assert gc.get_freeze_count() == 0, "nothing left frozen"
     assert "scipy" not in sys.modules and "yaml" not in sys.modules  # numba's checks only
     assert "numba.np.arraymath" not in sys.modules, "loaded before anything compiles"
     import yaml  # the blocks are gone

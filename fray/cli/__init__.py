@@ -15,6 +15,8 @@ import sys
 import traceback
 import warnings
 
+import fray
+
 from .common import EXIT_BAD_INPUT, CliError, Parser, one_line
 
 __all__ = ["CliError", "main"]
@@ -96,6 +98,7 @@ def _run(argv) -> int:
         return run(args)
     finally:
         if enabled:
+            fray._age_collector()
             gc.enable()
 
 
