@@ -1,5 +1,7 @@
 """`fray render --aa` and `fray warmup` on the command line."""
 
+import os
+
 import pytest
 from test_cli import run_bad  # pytest puts tests/ on sys.path (exit 2, one message)
 
@@ -32,6 +34,12 @@ def test_bad_aa_options(capsys, tmp_path, argv, needle):
 
 
 def test_warmup_reports_each_scene(capsys):
+    """And leaves fray's bytecode, which Python reads even where it writes none."""
+    import importlib.util
+
+    import fray.engine.renderer as renderer
+
     assert main(["warmup", "screw"]) == 0
     err = capsys.readouterr().err
     assert "[1/1] screw ready in" in err
+    assert os.path.isfile(importlib.util.cache_from_source(renderer.__file__))

@@ -1,5 +1,6 @@
 """`fray warmup`: compile (or load) every render kernel once, with a line per kernel, so
-that a fresh install's first real render does not sit silently waiting for numba."""
+that a fresh install's first real render does not sit silently waiting for numba; and
+write fray's bytecode where Python writes none itself."""
 
 from __future__ import annotations
 
@@ -41,10 +42,24 @@ def _compile_progress(prefix):
     return event.install_listener("numba:compile", Progress())
 
 
+def _write_bytecode():
+    """Byte-compile fray's modules, as pip does for a regular install: where Python
+    writes no bytecode itself (PYTHONDONTWRITEBYTECODE, an editable install), every
+    process would compile fray from source, ~0.06 s of CPU (measured). Python reads
+    the files there and checks each against its source; a folder it cannot write is
+    left as it is."""
+    import compileall
+    import os
+
+    import fray
+
+    compileall.compile_dir(os.path.dirname(fray.__file__), quiet=2)
+
+
 def _warmup(args):
-    """`fray warmup`: render each scene at 8x6, once with --aa 0, printing a progress line
-    per scene and per kernel compiled; numba caches what it compiles, so later processes
-    only load it."""
+    """`fray warmup`: fray's bytecode, then each scene rendered at 8x6, once with --aa 0,
+    with a progress line per scene and per kernel compiled; numba caches what it
+    compiles, so later processes only load it."""
     import time
 
     import fray
@@ -53,6 +68,7 @@ def _warmup(args):
 
     names = args.scenes or [name for name, _ in list_scenes()]
     start = time.perf_counter()
+    _write_bytecode()
     for i, name in enumerate(names, 1):
         print(f"fray warmup: [{i}/{len(names)}] {name}", file=sys.stderr, flush=True)
         t0 = time.perf_counter()
