@@ -10,7 +10,11 @@ inside it) and the EXR + PNG save. Prints medians over the runs of CPU seconds
 (user + sys, all threads) and wall seconds per stage, the load average, and the kernels
 loaded. With `--before DIR` (another checkout, e.g. a `git archive` of main) its
 processes alternate with this checkout's, and both columns are printed. Warm cache only:
-one untimed render of each first fills it (a private cache per checkout).
+one untimed render of each first fills it (a private cache per checkout). numpy and
+numba are timed inside `import fray`, as the real process imports them. `--pyc` lets
+the processes cache bytecode, as a user's install does (this environment may set
+PYTHONDONTWRITEBYTECODE=1: then each process compiles fray from source), in a
+temporary PYTHONPYCACHEPREFIX, so that neither checkout's tree gets .pyc files.
 """
 
 from __future__ import annotations
@@ -29,15 +33,25 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 CHILD = r"""
-import json, sys, time
+import builtins, json, sys, time
 sys.path.insert(0, sys.argv.pop(1))  # the checkout to time
 clock = lambda: (time.process_time(), time.perf_counter())
 t = {"start": clock()}
-import numpy
-t["numpy"] = clock()
-import numba
-t["numba"] = clock()
+# numpy and numba are imported inside `import fray`, as in the real process (fray sets
+# their environment and blocks some of numba's imports first): each stage ends where the
+# first import statement naming it returns it fully initialised.
+real_import = builtins.__import__
+def marking_import(name, *a, **k):
+    module = real_import(name, *a, **k)
+    if name in ("numpy", "numba") and name not in t and not getattr(
+            getattr(sys.modules.get(name), "__spec__", None), "_initializing", True):
+        t[name] = clock()
+        if "numba" in t:
+            builtins.__import__ = real_import
+    return module
+builtins.__import__ = marking_import
 import fray.cli
+builtins.__import__ = real_import
 t["fray"] = clock()
 from numba.core import base, caching
 import fray.engine.renderer as R
@@ -138,6 +152,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--before", help="another checkout to time alternately")
+    ap.add_argument("--pyc", action="store_true",
+                    help="let Python cache bytecode (unset PYTHONDONTWRITEBYTECODE)")
     ap.add_argument("scene", nargs="?", default="screw")
     args, extra = ap.parse_known_args()
     extra = extra or ["-W", "8", "-H", "6"]
@@ -145,6 +161,9 @@ def main() -> None:
     runs = {k: [] for k in trees}
     whole = {k: [] for k in trees}
     with tempfile.TemporaryDirectory() as tmp:
+        if args.pyc:
+            os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+            os.environ["PYTHONPYCACHEPREFIX"] = f"{tmp}/pyc"
         argv = ["render", args.scene, *extra, "--quiet", "-o", f"{tmp}/out.exr"]
         for tree in trees.values():
             _child(tree, argv)  # fills the numba cache
@@ -155,7 +174,8 @@ def main() -> None:
                 whole[k].append(_whole(tree, argv))
         load.append(os.getloadavg()[0])
     print(f"`fray render {args.scene} {' '.join(extra)} --quiet`, medians of {args.runs} "
-          f"alternating runs, load average {load[0]:.1f} -> {load[1]:.1f}; CPU s (wall s)")
+          f"alternating runs, load average {load[0]:.1f} -> {load[1]:.1f}, bytecode cached: "
+          f"{args.pyc or 'PYTHONDONTWRITEBYTECODE' not in os.environ}; CPU s (wall s)")
     kernels = {k: runs[k][-1]["kernels"] for k in trees}
     runs = {k: [stages(r) | w for r, w in zip(v, whole[k], strict=True)] for k, v in runs.items()}
     print("| stage | " + " | ".join(trees) + " |\n" + "| --- " * (len(trees) + 1) + "|")
