@@ -1,6 +1,7 @@
 """`fray render --aa` and `fray warmup` on the command line."""
 
 import os
+import sys
 
 import pytest
 from test_cli import run_bad  # pytest puts tests/ on sys.path (exit 2, one message)
@@ -33,12 +34,14 @@ def test_bad_aa_options(capsys, tmp_path, argv, needle):
     assert needle in msg
 
 
-def test_warmup_reports_each_scene(capsys):
-    """And leaves fray's bytecode, which Python reads even where it writes none."""
+def test_warmup_reports_each_scene(capsys, monkeypatch, tmp_path):
+    """And leaves fray's bytecode, which Python reads even where it writes none (here
+    under a private prefix, so the checkout's tree stays without it)."""
     import importlib.util
 
     import fray.engine.renderer as renderer
 
+    monkeypatch.setattr(sys, "pycache_prefix", str(tmp_path / "pyc"))
     assert main(["warmup", "screw"]) == 0
     err = capsys.readouterr().err
     assert "[1/1] screw ready in" in err
