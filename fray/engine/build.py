@@ -29,6 +29,7 @@ from . import quadric_layout as ql
 from .embree import MeshAccelerator
 from .flatten import Quadrics, leaf_path, path, walk
 from .implicit import ImplicitSurface
+from .proxies import area_table, implicit_proxy, proxy_table, quadric_proxy
 
 __all__ = ["BuiltScene", "build"]
 
@@ -75,6 +76,9 @@ class _Names:
 # flattening lists and the per-object material row), measured on the galaxy; and the
 # share of free memory a build may take.
 _BYTES_PER_QUADRIC = 1100
+# Emissive shapes beyond this many (a field of emissive boxes) are found by BSDF samples
+# only: each proxy light is built in Python (1-13 ms) whatever the integrator
+MAX_PROXIES = 256
 _MEMORY_SHARE = 0.8
 
 
@@ -176,41 +180,63 @@ def _light_row(li):
     return row
 
 
-def _emitters(meshes, mesh_ids, mats, n_obj, env, quadrics, quadric_ids):
+def _emitters(meshes, mesh_ids, mats, n_obj, env, quadrics, quadric_ids, xforms, implicits,
+              implicit_ids):
     """(emitters, emitter_of, triangles): a LIGHT_MESH row per mesh whose material emits
     (constant part), sampled by area over its triangles, a LIGHT_SHAPE_SPHERE row per
-    emissive exact sphere (not one an affine map made an ellipsoid: that one's emission is
-    found by BSDF samples only), sampled in its cone, and a LIGHT_ENV row for the map."""
+    emissive exact sphere without an affine map, sampled in its cone, a LIGHT_PROXY row
+    per other emissive exact shape but planes and per emissive implicit surface, sampled
+    by area on its proxy mesh (`proxies`; the first MAX_PROXIES of them, implicits first:
+    each costs a mesh and a BVH built here in Python), and a LIGHT_ENV row for the map."""
     rows, tris, of = [], [np.zeros((0, L.TRI_WIDTH))], np.full(n_obj, -1, dtype=np.int64)
     first = 0
-    for mesh, oid in zip(meshes, mesh_ids, strict=True):
-        le = mats[oid, L.MAT_EMISSION:L.MAT_EMISSION + 3]
-        if not le.max() > 0 or mesh.n_faces == 0:
-            continue
-        v = np.asarray(mesh.vertices, dtype=np.float64)[np.asarray(mesh.faces)]
-        t = np.empty((len(v), L.TRI_WIDTH))
-        t[:, L.TRI_V0:L.TRI_V0 + 3] = v[:, 0]
-        t[:, L.TRI_EDGE1:L.TRI_EDGE1 + 3] = v[:, 1] - v[:, 0]
-        t[:, L.TRI_EDGE2:L.TRI_EDGE2 + 3] = v[:, 2] - v[:, 0]
-        area = 0.5 * np.linalg.norm(np.cross(t[:, 3:6], t[:, 6:9]), axis=1)
-        total = area.sum()
+
+    def emission(oid):
+        return mats[oid, L.MAT_EMISSION:L.MAT_EMISSION + 3]
+
+    def area_light(oid, kind, v):
+        nonlocal first
+        if not len(v):
+            return None
+        if kind == L.LIGHT_PROXY:
+            t, count, total = proxy_table(v, first)
+        else:
+            (t, total), count = area_table(v), len(v)
         if not total > 0:
-            continue
-        t[:, L.TRI_CDF] = np.cumsum(area) / total
-        t[-1, L.TRI_CDF] = 1.0
+            return None
         row = np.zeros(L.LIGHT_WIDTH)
-        row[L.LIGHT_KIND] = L.LIGHT_MESH
-        row[L.LIGHT_RGB:L.LIGHT_RGB + 3] = le
+        row[L.LIGHT_KIND] = kind
+        row[L.LIGHT_RGB:L.LIGHT_RGB + 3] = emission(oid)
         row[L.LIGHT_SAMPLES] = 1
         row[L.LIGHT_AREA] = total
-        row[L.LIGHT_FIRST], row[L.LIGHT_COUNT] = first, len(t)
+        row[L.LIGHT_FIRST], row[L.LIGHT_COUNT] = first, count
         of[oid] = len(rows)
         rows.append(row)
         tris.append(t)
         first += len(t)
+        return row
+
+    for mesh, oid in zip(meshes, mesh_ids, strict=True):
+        if emission(oid).max() > 0 and mesh.n_faces:
+            area_light(oid, L.LIGHT_MESH, np.asarray(mesh.vertices, dtype=np.float64)[
+                np.asarray(mesh.faces)])
+    proxies = []
+    for surface, oid in zip(implicits, implicit_ids, strict=True):
+        if emission(oid).max() > 0 and len(proxies) < MAX_PROXIES:
+            v = implicit_proxy(surface)
+            proxies.append((oid, None if v is None else (v, True)))
+    for q in np.flatnonzero(quadrics[:, ql.KIND] != ql.PLANE):
+        if len(proxies) < MAX_PROXIES and emission(quadric_ids[q]).max() > 0 and not (
+                quadrics[q, ql.KIND] == ql.SPHERE and quadrics[q, ql.XF] < 0):
+            proxies.append((quadric_ids[q], quadric_proxy(quadrics[q], xforms)))
+    for oid, proxy in proxies:
+        row = None if proxy is None else area_light(oid, L.LIGHT_PROXY, proxy[0])
+        if row is not None:
+            row[L.LIGHT_SOLID_ANGLE] = (1 if proxy[1] else 2) * np.pi * row[L.LIGHT_AREA]
+            row[L.LIGHT_OBJECT] = oid
     for q in np.flatnonzero((quadrics[:, ql.KIND] == ql.SPHERE) & (quadrics[:, ql.XF] < 0)):
         oid = quadric_ids[q]
-        le = mats[oid, L.MAT_EMISSION:L.MAT_EMISSION + 3]
+        le = emission(oid)
         if not le.max() > 0:
             continue
         row = np.zeros(L.LIGHT_WIDTH)
@@ -324,7 +350,8 @@ def build(scene, threads=None) -> BuiltScene:
     names = _Names(n_obj, named)
     env = envmap.tables(scene.background) if isinstance(scene.background, Environment) \
         else None
-    emitters, emitter_of, tris = _emitters(meshes, mesh_ids, mats, n_obj, env, rows, q_ids)
+    emitters, emitter_of, tris = _emitters(meshes, mesh_ids, mats, n_obj, env, rows, q_ids,
+                                           xforms, implicits, imp_ids)
     textures = None
     if any(mt.textured for mt in mat_list):
         eye = np.eye(4)

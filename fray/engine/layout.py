@@ -18,10 +18,12 @@ __all__ = [
     "LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT", "LIGHT_MESH", "LIGHT_ENV",
     "LIGHT_SPOT",
     "TRI_V0", "TRI_EDGE1", "TRI_EDGE2", "TRI_CDF", "TRI_WIDTH",
+    "PROXY_LO", "PROXY_HI", "PROXY_SKIP", "PROXY_FIRST", "PROXY_COUNT",
     "VTX_POS", "VTX_NORMAL", "VTX_UV", "VERTEX_WIDTH",
     "DIM_PIXEL", "DIM_INTEGRATOR", "DIM_STRIDE",
     "DIM_PATH_LIGHT", "DIM_PATH_LIGHT_POINT", "DIM_PATH_LOBE", "DIM_PATH_FRESNEL",
-    "DIM_PATH_DIRECTION", "DIM_PATH_ROULETTE", "LIGHT_SHAPE_SPHERE",
+    "DIM_PATH_DIRECTION", "DIM_PATH_ROULETTE", "LIGHT_SHAPE_SPHERE", "LIGHT_PROXY",
+    "LIGHT_OBJECT",
 ]
 
 # -- material table: one row per object (build.BuiltScene.materials) ---------------------
@@ -48,15 +50,17 @@ LIGHT_RGB = 10  # colour * intensity (3 columns); mesh: emitted radiance; enviro
 #                its mean radiance (for the power by which lights are picked)
 LIGHT_RADIUS = 13  # sphere
 LIGHT_SAMPLES = 14  # shadow rays per shading point: 1 for point and directional lights
-LIGHT_AREA = 15  # mesh: total area of its triangles
-LIGHT_FIRST = 16  # mesh: its first row in the emitter triangle table
-LIGHT_COUNT = 17  # mesh: its number of triangles
+LIGHT_AREA = 15  # mesh, proxy: total area of its triangles
+LIGHT_FIRST = 16  # mesh, proxy: its first row in the emitter triangle table
+LIGHT_COUNT = 17  # mesh, proxy: its number of triangles
 LIGHT_AXIS = 18  # spot: unit direction it points along (3 columns)
 LIGHT_COS_RADIUS = 21  # spot: cos of the full-intensity half-angle
 LIGHT_COS_FALLOFF = 22  # spot: cos of the zero-intensity half-angle
 LIGHT_TIGHTNESS = 23  # spot: POV-Ray's exponent of cos(angle from the axis)
-LIGHT_SOLID_ANGLE = 24  # spot: its profile integrated over the sphere (power = I x this)
-LIGHT_WIDTH = 25
+LIGHT_SOLID_ANGLE = 24  # spot: its profile integrated over the sphere (power = I x this);
+#                proxy: pi A for a closed emitter, 2 pi A for an open one (power = L x this)
+LIGHT_OBJECT = 25  # proxy: the object id of the emitter its shadow rays must reach
+LIGHT_WIDTH = 26
 
 LIGHT_POINT = 0
 LIGHT_DIRECTIONAL = 1
@@ -67,6 +71,8 @@ LIGHT_ENV = 5  # the environment map (build.BuiltScene.emitters): the path integ
 LIGHT_SPOT = 6  # a point light limited to a cone (scene.lights.SpotLight)
 LIGHT_SHAPE_SPHERE = 7  # an emissive exact sphere (build.BuiltScene.emitters; centre,
 #                radius, radiance as LIGHT_POS, LIGHT_RADIUS, LIGHT_RGB): the path integrator's
+LIGHT_PROXY = 8  # an emissive exact shape or implicit surface sampled by area on a proxy
+#                mesh containing it (`proxies`, `emitter_kernels`): the path integrator's
 
 # -- emitter triangle table: one row per triangle of an emissive mesh ---------------------
 TRI_V0 = 0  # world-space corner (3 columns)
@@ -74,6 +80,13 @@ TRI_EDGE1 = 3  # the edges from it (3 columns each)
 TRI_EDGE2 = 6
 TRI_CDF = 9  # share of its mesh's area in the mesh's triangles up to this one
 TRI_WIDTH = 10
+# a proxy light's rows (LIGHT_PROXY): its triangles, then the nodes of a BVH over them in
+# depth-first order, the first node (the root) right after the last triangle
+PROXY_LO = 0  # node box lo (3 columns)
+PROXY_HI = 3  # node box hi (3 columns)
+PROXY_SKIP = 6  # row of the node after this one's subtree (the root's: the end)
+PROXY_FIRST = 7  # leaf: its first triangle's row; interior: -1
+PROXY_COUNT = 8  # leaf: its number of triangles; interior: 0
 
 # -- vertex table of the mesh accelerator: one 64-byte row per vertex --------------------
 VTX_POS = 0  # x, y, z (3 columns)

@@ -148,11 +148,12 @@ def test_emissive_quad_equals_rect_light():
     assert abs(ma - mb) < 0.02 * ma
 
 
-def test_emissive_exact_sphere_is_a_light():
+def test_emissive_exact_sphere_is_a_light(monkeypatch):
     """An emissive `fray.shapes` sphere of radiance L is a light: it lights the scene as
     the sphere light of its centre, radius r and intensity L pi r^2 does (means within 4
     standard errors, from two seeds of each), as little noisy, and far less than the same
-    sphere stretched 0.1 % into an ellipsoid, whose emission BSDF samples alone find."""
+    sphere stretched 0.1 % into an ellipsoid with its emission found by BSDF samples
+    alone (the ellipsoid is a proxy light, `test_path_emitters`: switched off here)."""
     c, r, radiance = (-0.6, 2.4, 0.4), 0.2, 20.0  # out of view: the floor and ball's noise
     light = fray.sphere_light(c, r, intensity=radiance * math.pi * r * r)
     glow = fray.Material(color=(0, 0, 0), diffuse=0.0, emission=(radiance,) * 3)
@@ -160,6 +161,7 @@ def test_emissive_exact_sphere_is_a_light():
     stretched = fray.obj(fray.shapes.sphere(c, r), glow).scale((1.0, 1.001, 1.0))
     a = [_render(_floor_and_ball(), [light], s) for s in (1, 2)]
     b = [_render(_floor_and_ball() + [ball], [], s) for s in (1, 2)]
+    monkeypatch.setattr("fray.engine.build.quadric_proxy", lambda *args: None)
     e = [_render(_floor_and_ball() + [stretched], [], s) for s in (1, 2)]
     ma, mb = np.mean([x.mean() for x in a]), np.mean([x.mean() for x in b])
     spread = [abs(x[0].mean() - x[1].mean()) / 2 for x in (a, b)]

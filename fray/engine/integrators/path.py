@@ -3,9 +3,9 @@ sampling combined by the power heuristic, as pbrt-v4's PathIntegrator.
 
 At each bounce, rays that end on a light add its radiance, weighted against next-event
 estimation (unweighted after a delta lobe or from the camera): area lights, emissive
-meshes and exact spheres (lights of `built.emitters`) and, for rays that leave the
-scene, the environment map. Emission of implicit surfaces, of the other exact shapes
-and the plain sky are added unweighted: next-event estimation does not sample them.
+meshes, exact shapes and implicit surfaces (lights of `built.emitters`) and, for rays
+that leave the scene, the environment map. Emission of planes and the plain sky are
+added unweighted: next-event estimation does not sample them.
 Then each surface hit records the AOVs of its path's first non-delta vertex, samples
 one light of `light_table`, chosen by power, with a shadow ray (opaque occlusion: glass
 blocks it, caustics come from BSDF sampling) and continues by sampling its BSDF
@@ -30,6 +30,7 @@ from ..layout import (
     LIGHT_ENV,
     LIGHT_KIND,
     LIGHT_MESH,
+    LIGHT_PROXY,
     LIGHT_RADIUS,
     LIGHT_RECT,
     LIGHT_RGB,
@@ -69,7 +70,9 @@ def light_power(built, lights=None):
     """Emitted power of each light of `light_table` (mean over rgb), by which next-event
     estimation picks: 4 pi I for point and sphere lights, 2 pi I for a two-sided rect
     light, 2 pi L A for a (two-sided) emissive mesh of radiance L and area A, 4 pi^2 r^2 L
-    for an emissive exact sphere (a sphere light's 4 pi I at I = pi r^2 L), I times its
+    for an emissive exact sphere (a sphere light's 4 pi I at I = pi r^2 L), L times pi A
+    for a proxy light of a closed emitter (one face of area A shows: 2 pi A if open,
+    a disc's or an open cone's; A is the proxy's, ~ the surface's), I times its
     profile's solid angle for a spot (2 pi I (1 - (cos radius + cos falloff) / 2) at
     tightness 0, pbrt-v4's SpotLight::Phi), and for a directional light E, for the
     environment map pi L (both over the area of the scene's bounding disc, as pbrt-v4's
@@ -82,7 +85,8 @@ def light_power(built, lights=None):
     factor = np.where(kind == LIGHT_DIRECTIONAL, disc, factor)
     factor = np.where(kind == LIGHT_MESH, 2 * np.pi * lights[:, LIGHT_AREA], factor)
     factor = np.where(kind == LIGHT_ENV, 4 * np.pi * disc, factor)
-    factor = np.where(kind == LIGHT_SPOT, lights[:, LIGHT_SOLID_ANGLE], factor)
+    factor = np.where((kind == LIGHT_SPOT) | (kind == LIGHT_PROXY), lights[:, LIGHT_SOLID_ANGLE],
+                      factor)
     factor = np.where(kind == LIGHT_SHAPE_SPHERE, 4 * np.pi**2 * lights[:, LIGHT_RADIUS]**2,
                       factor)
     return rgb * factor
@@ -98,10 +102,17 @@ def _light_choice(built, lights):
     return np.cumsum(pick), pick
 
 
-def _visible(built, origins, dirs, tmax, stats):
-    """True where shadow ray i (tmax > 0) reaches tmax unblocked by any object."""
-    todo = np.flatnonzero(tmax > 0)
+def _visible(built, origins, dirs, tmax, stats, target=None):
+    """True where shadow ray i (tmax > 0) reaches tmax unblocked by any object, or, where
+    target[i] >= 0 (a proxy light's), where its closest hit is object target[i]."""
     out = np.zeros(len(tmax), dtype=bool)
+    if target is not None and (target >= 0).any():
+        aim = np.flatnonzero((target >= 0) & (tmax > 0))
+        if len(aim):
+            out[aim] = closest_hit(built, origins[aim], dirs[aim], tmax[aim], stats).obj \
+                == target[aim]
+        tmax = np.where(target >= 0, 0.0, tmax)
+    todo = np.flatnonzero(tmax > 0)
     if len(todo) == 0:
         return out
     if not built.implicits:  # any-hit queries: exact shapes first, then Embree
@@ -159,8 +170,8 @@ def radiance(band, origins, dirs, first):
         light, light_t = np.empty(k, dtype=np.int64), np.empty(k)
         band.each(hit_lights, k, origins, dirs, h.t, area_lights, light, light_t)
         band.each(add_emission, k, rad, sample_id, beta, origins, dirs, h.obj, h.t,
-                  h.geo_normal, light, light_t, lights, pick, emitter_of, materials, prev_pdf,
-                  prev_delta)
+                  h.geo_normal, light, light_t, lights, tris, pick, emitter_of, materials,
+                  prev_pdf, prev_delta)
         ends = h.obj.copy()
         ends[light >= 0] = 0  # a light hit is not a miss
         if env_light >= 0:
@@ -179,10 +190,11 @@ def radiance(band, origins, dirs, first):
             break
         if choice is not None:
             so, sd, st, srgb = np.empty((m, 3)), np.empty((m, 3)), np.empty(m), np.empty((m, 3))
+            target = np.empty(m, dtype=np.int64)
             band.each(direct_light, m, idx, row, h.position, shading, h.geo_normal, dirs,
                       h.offset, table, lights, tris, env, cdf, pick, sample_id, pixels,
-                      spp, seed, sampler, depth, beta, so, sd, st, srgb)
-            vis = _visible(built, so, sd, st, stats)
+                      spp, seed, sampler, depth, beta, so, sd, st, srgb, target)
+            vis = _visible(built, so, sd, st, stats, target)
             band.each(add_direct, m, rad, sample_id, idx, srgb, vis)
         no, nd, nb = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         ne, npdf = np.empty(m), np.empty(m)

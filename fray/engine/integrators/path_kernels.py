@@ -13,7 +13,10 @@ is weighted against next-event estimation by the power heuristic. Emissive meshe
 its triangles (`_sample_mesh`), so a BSDF hit's pdf needs only its distance and normal.
 So are emissive exact spheres (LIGHT_SHAPE_SPHERE): sampled in the cone they subtend, as
 sphere lights are, so a BSDF hit's pdf needs only the ray's origin (`_emitter_pdf`).
-The environment map (LIGHT_ENV) is sampled by `envmap_kernels.env_sample`.
+Other emissive exact shapes and emissive implicit surfaces (LIGHT_PROXY) are sampled by
+area on a proxy mesh that contains them, the shadow ray shot at the true surface
+(`emitter_kernels`). The environment map (LIGHT_ENV) is sampled by
+`envmap_kernels.env_sample`.
 
 Every kernel is nogil over items a..b, writes only its items' own outputs (each path
 has one ray: nothing is shared), and draws random numbers from the render's sampler
@@ -26,6 +29,7 @@ import math
 import numba
 import numpy as np
 
+from ..emitter_kernels import area_point, proxy_pdf, sample_proxy
 from ..envmap_kernels import env_pdf, env_radiance, env_sample
 from ..layout import (
     DIM_PATH_DIRECTION,
@@ -43,8 +47,10 @@ from ..layout import (
     LIGHT_FIRST,
     LIGHT_KIND,
     LIGHT_MESH,
+    LIGHT_OBJECT,
     LIGHT_POINT,
     LIGHT_POS,
+    LIGHT_PROXY,
     LIGHT_RADIUS,
     LIGHT_RECT,
     LIGHT_RGB,
@@ -53,10 +59,8 @@ from ..layout import (
     LIGHT_SPOT,
     MAT_COLOR,
     MAT_EMISSION,
-    TRI_CDF,
     TRI_EDGE1,
     TRI_EDGE2,
-    TRI_V0,
 )
 from ..light_kernels import spot_profile
 from ..sampler import draw, draw2
@@ -172,12 +176,15 @@ def _mesh_pdf(lights, li, d, t, ng):
 
 
 @numba.njit(cache=True)
-def _emitter_pdf(lights, li, o, d, t, ng):
+def _emitter_pdf(lights, li, tris, o, d, t, ng):
     """Solid-angle density with which `_sample_light` draws direction d from o towards
-    emitter li (an emissive mesh or exact sphere), whose surface the ray meets at
-    distance t with geometric normal ng."""
-    if int(lights[li, LIGHT_KIND]) == LIGHT_MESH:
+    emitter li (an emissive mesh, exact sphere or proxy light), whose surface the ray
+    meets at distance t with geometric normal ng."""
+    kind = int(lights[li, LIGHT_KIND])
+    if kind == LIGHT_MESH:
         return _mesh_pdf(lights, li, d, t, ng)
+    if kind == LIGHT_PROXY:
+        return proxy_pdf(lights, li, tris, o, d)
     return _light_pdf(lights, li, o, d, t)
 
 
@@ -185,21 +192,9 @@ def _emitter_pdf(lights, li, o, d, t, ng):
 def _sample_mesh(lights, li, tris, p, u1, u2):
     """A point on mesh light li uniform in area (a triangle by its area share, u1 reused
     within its interval): (wi, distance, radiance, solid-angle pdf)."""
-    lo = int(lights[li, LIGHT_FIRST])
-    k = lo
-    hi = lo + int(lights[li, LIGHT_COUNT]) - 1
-    while k < hi:  # binary search: the first triangle whose cdf passes u1
-        mid = (k + hi) // 2
-        if tris[mid, TRI_CDF] <= u1:
-            k = mid + 1
-        else:
-            hi = mid
-    c0 = tris[k - 1, TRI_CDF] if k > lo else 0.0
-    u1 = min(max((u1 - c0) / max(tris[k, TRI_CDF] - c0, 1e-300), 0.0), 1.0)
-    su = math.sqrt(u1)
+    q, k = area_point(tris, int(lights[li, LIGHT_FIRST]), int(lights[li, LIGHT_COUNT]), u1, u2)
     e1 = load3(tris, k, TRI_EDGE1)
     e2 = load3(tris, k, TRI_EDGE2)
-    q = add(load3(tris, k, TRI_V0), add(scale(e1, su * (1.0 - u2)), scale(e2, su * u2)))
     w = sub(q, p)
     dist = length(w)
     if not dist > 0.0:
@@ -224,6 +219,9 @@ def _sample_light(lights, li, tris, env, p, u1, u2):
         return wi, np.inf, env_radiance(env, wi), pdf, False
     if kind == LIGHT_MESH:
         wi, dist, le, pdf = _sample_mesh(lights, li, tris, p, u1, u2)
+        return wi, dist, le, pdf, False
+    if kind == LIGHT_PROXY:
+        wi, dist, le, pdf = sample_proxy(lights, li, tris, p, u1, u2)
         return wi, dist, le, pdf, False
     if kind == LIGHT_DIRECTIONAL:  # travels along its direction
         w = neg(c)
@@ -281,12 +279,13 @@ def hit_lights(a, b, origins, dirs, t_hit, lights, light, light_t):
 
 @numba.njit(**_KERNEL)
 def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, t_hit, geo_normal,
-                 light, light_t, lights, pick, emitter_of, materials, prev_pdf, prev_delta):
+                 light, light_t, lights, tris, pick, emitter_of, materials, prev_pdf,
+                 prev_delta):
     """radiance[sample_id] += beta * emitted radiance where rays a..b end: an area light,
     or a surface's MAT_EMISSION. Weighted by the power heuristic against next-event
     estimation unless the previous vertex was a delta lobe or the camera (prev_delta),
     or the surface is not a light next-event estimation samples (emitter_of[obj] < 0:
-    emissive implicit surfaces and exact shapes other than spheres)."""
+    emissive planes)."""
     for i in range(a, b):
         s = sample_id[i]
         li = light[i]
@@ -304,7 +303,7 @@ def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, t_hit, geo
             w = 1.0
             le = emitter_of[m]
             if le >= 0 and not prev_delta[i]:
-                pl = pick[le] * _emitter_pdf(lights, le, load3(origins, i, 0),
+                pl = pick[le] * _emitter_pdf(lights, le, tris, load3(origins, i, 0),
                                              load3(dirs, i, 0), t_hit[i],
                                              load3(geo_normal, i, 0))
                 w = power_heuristic(prev_pdf[i], pl)
@@ -349,15 +348,17 @@ def _pick_light(cdf, u):
 @numba.njit(**_KERNEL)
 def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, lights,
                  tris, env, cdf, pick, sample_id, pixels, spp, seed, sampler, bounce, beta,
-                 s_orig, s_dir, s_tmax, s_rgb):
+                 s_orig, s_dir, s_tmax, s_rgb, s_target):
     """Next-event estimation for hit rays idx[i], i in a..b: one light chosen by power
     (cdf, pick), one point on it, and the shadow ray plus the unshadowed contribution
     beta * f cos L / p (power-heuristic weighted for area lights), written at i; tmax 0
-    where there is nothing to trace."""
+    where there is nothing to trace. s_target[i]: the object a proxy light's shadow ray
+    must hit first (its tmax inf), else -1."""
     for i in range(a, b):
         r = idx[i]
         m = obj[r]
         s_tmax[i] = 0.0
+        s_target[i] = -1
         store3(s_rgb, i, 0, (0.0, 0.0, 0.0))
         store3(s_orig, i, 0, load3(pos, r, 0))
         store3(s_dir, i, 0, (0.0, 0.0, 1.0))
@@ -390,6 +391,10 @@ def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, material
             store3(s_orig, i, 0, so)
             store3(s_dir, i, 0, wi)
             kind = int(lights[li, LIGHT_KIND])
+            if kind == LIGHT_PROXY:  # the proxy's point is not on the emitter
+                s_tmax[i] = np.inf
+                s_target[i] = int(lights[li, LIGHT_OBJECT])
+                continue
             if kind == LIGHT_SHAPE_SPHERE:  # in the accelerator: stop short of where the
                 # shadow ray itself meets it (near its silhouette, the offset origin's ray
                 # can enter the sphere well before the sampled point)
