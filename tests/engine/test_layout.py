@@ -17,7 +17,8 @@ MATERIAL_SPANS = {"MAT_COLOR": 3, "MAT_DIFFUSE": 1, "MAT_SPECULAR": 1, "MAT_SHIN
 LIGHT_SPANS = {"LIGHT_KIND": 1, "LIGHT_POS": 3, "LIGHT_EDGE1": 3, "LIGHT_EDGE2": 3,
                "LIGHT_RGB": 3, "LIGHT_RADIUS": 1, "LIGHT_SAMPLES": 1, "LIGHT_AREA": 1,
                "LIGHT_FIRST": 1, "LIGHT_COUNT": 1, "LIGHT_AXIS": 3, "LIGHT_COS_RADIUS": 1,
-               "LIGHT_COS_FALLOFF": 1, "LIGHT_TIGHTNESS": 1, "LIGHT_SOLID_ANGLE": 1}
+               "LIGHT_COS_FALLOFF": 1, "LIGHT_TIGHTNESS": 1, "LIGHT_SOLID_ANGLE": 1,
+               "LIGHT_OBJECT": 1}
 VERTEX_SPANS = {"VTX_POS": 3, "VTX_NORMAL": 3, "VTX_UV": 2}
 TRI_SPANS = {"TRI_V0": 3, "TRI_EDGE1": 3, "TRI_EDGE2": 3, "TRI_CDF": 1}
 
@@ -30,7 +31,7 @@ def test_columns_tile_the_row(spans, width):
     prefix = next(iter(spans)).split("_")[0] + "_"
     declared = {k for k in vars(L) if k.startswith(prefix) and not k.endswith("WIDTH")}
     kinds = {"LIGHT_POINT", "LIGHT_DIRECTIONAL", "LIGHT_SPHERE", "LIGHT_RECT", "LIGHT_MESH",
-             "LIGHT_ENV", "LIGHT_SPOT", "LIGHT_SHAPE_SPHERE"}
+             "LIGHT_ENV", "LIGHT_SPOT", "LIGHT_SHAPE_SPHERE", "LIGHT_PROXY"}
     assert declared - kinds == set(spans)
     cols = sorted(c for k, w in spans.items() for c in range(getattr(L, k), getattr(L, k) + w))
     assert cols == list(range(width))

@@ -118,6 +118,7 @@ def test_deterministic_across_threads_and_seeded(sampler):
     objs = [fray.obj(plane(), mats[0])]
     objs += [fray.obj(sphere((x, 0.5, 0), 0.45, segments=24, rings=12), mt)
              for x, mt in zip((-2, -1, 0, 1), mats[1:], strict=True)]
+    objs.append(fray.obj(fray.shapes.box((1.6, 0.2, -0.5), (2.0, 0.6, -0.1)), mats[4]))  # proxy
     lights = [fray.point_light((0, 3, 2), intensity=4.0),
               fray.sphere_light((2, 2, 1), 0.3, intensity=3.0),
               fray.rect_light((-1, 2.5, -1), (1, 0, 0), (0, 0, 1), intensity=2.0),

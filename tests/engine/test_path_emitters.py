@@ -5,7 +5,7 @@ estimates: the proxy's direction density integrates to 1 and is the one the samp
 returns; every point of the true surface is covered; an exact box lights the scene as
 the same box made of 12 emissive triangles (a mesh light: per-point area sampling) and
 as BSDF sampling alone does, with less noise; an emissive implicit blob's NEE + MIS image
-has the BSDF-only image's mean; a furnace made of an emissive box gives 1.
+has the BSDF-only image's mean; a furnace made of an emissive box or implicit sphere gives 1.
 """
 
 import math
@@ -50,7 +50,7 @@ SHAPES = {
 }
 
 
-def _scene(emitters, spp_scene=None):
+def _scene(emitters):
     floor = fray.obj(plane(), fray.Material(color=(0.6, 0.6, 0.6)))
     ball = fray.obj(fray.shapes.sphere((0.4, 0.4, 0.0), 0.4), fray.Material(color=(0.7, 0.3, 0.2)))
     return fray.Scene(fray.look_at((0, 1.2, 3.5), (0, 0.6, 0), fov=45),
@@ -138,7 +138,7 @@ def test_proxy_light_equals_bsdf_only(shape, bsdf_only):
     implicit blob (its padded marching-cubes mesh), out of view, light the scene as
     BSDF sampling alone does (means within 4 standard errors: 4 seeds at 32 spp against
     8 at 128), and their noise at a quarter of the samples is < 5 % of BSDF sampling's
-    (measured 0.13 % and 1.1 %). The box also as the same box made of 12 emissive
+    (measured 0.19 % and 2.6 %). The box also as the same box made of 12 emissive
     triangles does (a mesh light: one point each, occluded by the box's other faces)."""
     nee = _renders([SHAPES[shape]()], range(1, 5), 32)
     if shape == "box":
@@ -151,13 +151,19 @@ def test_proxy_light_equals_bsdf_only(shape, bsdf_only):
     assert _noise(nee) < 0.05 * _noise(alone), (_noise(nee), _noise(alone))
 
 
-def test_furnace_emissive_box():
-    """Inside an emissive box (emission 0.5, albedo 0.5), sampled by its proxy from
-    within: 0.5 / (1 - 0.5) = 1 within 0.005."""
+def _unit_ball(x, y, z):
+    return fray.sqrt(x * x + y * y + z * z) - 1.0
+
+
+@pytest.mark.parametrize("shape", [
+    fray.shapes.box((-1, -1.5, -2), (1.5, 1, 1)),
+    fray.implicit(_unit_ball, bounds=((-1.1,) * 3, (1.1,) * 3))], ids=["box", "implicit"])
+def test_furnace_emissive(shape):
+    """Inside an emissive box or implicit sphere (emission 0.5, albedo 0.5), sampled by
+    its proxy from within: 0.5 / (1 - 0.5) = 1 within 0.005 (measured 1.0001 both)."""
     mt = fray.Material(color=(0.5, 0.5, 0.5), emission=(0.5, 0.5, 0.5))
     scene = fray.Scene(fray.look_at((0.1, 0.2, 0), (0, 0, -1), fov=90),
-                       [fray.obj(fray.shapes.box((-1, -1.5, -2), (1.5, 1, 1)), mt)],
-                       background=BLACK, max_depth=64)
+                       [fray.obj(shape, mt)], background=BLACK, max_depth=64)
     img = fray.render(scene, 32, 32, spp=64, seed=1, integrator="path")
     assert abs(np.asarray(img.beauty, dtype=np.float64).mean() - 1.0) < 0.005
 
