@@ -7,8 +7,9 @@ cache, the pools) and then times one render call (wall and the process's CPU tim
 the trees take turns, `--repeat` runs each, and the medians are printed with the load
 average. Run from a fray checkout:
     .venv/bin/python bench/path_speed.py [--tree DIR ...] [--size 640 480] [--spp 4]
-        [--threads N] [--floor mesh|box]
-(no --tree: this checkout).
+        [--threads N] [--floor mesh|box] [--wavefront]
+(no --tree: this checkout). --wavefront sets FRAY_PATH_FUSED=0 in the workers: every
+tree renders by the path integrator's wavefront route, not the fused one.
 """
 
 from __future__ import annotations
@@ -50,6 +51,8 @@ def main(argv=None):
     p.add_argument("--repeat", type=int, default=5)
     p.add_argument("--floor", choices=("mesh", "box"), default="mesh",
                    help="the twin's floor: a mesh (Embree) or an exact box (quadric BVH)")
+    p.add_argument("--wavefront", action="store_true",
+                   help="keep the path integrator on its wavefront route (FRAY_PATH_FUSED=0)")
     p.add_argument("--worker", help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     w, h = a.size
@@ -58,17 +61,19 @@ def main(argv=None):
     trees = [str(Path(t).resolve()) for t in (a.tree or [HERE.parent])]
     runs = {t: [] for t in trees}
     loads = [os.getloadavg()[0]]
+    env = dict(os.environ, FRAY_PATH_FUSED="0") if a.wavefront else None
     for _ in range(a.repeat):
         for t in trees:
             r = subprocess.run([sys.executable, __file__, "--worker", t, "--size", str(w),
                                 str(h), "--spp", str(a.spp), "--threads", str(a.threads),
                                 "--floor", a.floor],
-                               capture_output=True, text=True)
+                               capture_output=True, text=True, env=env)
             if r.returncode:
                 sys.exit(f"path_speed: {t}: {r.stderr[-2000:]}")
             runs[t].append(json.loads(r.stdout.strip().splitlines()[-1]))
             loads.append(os.getloadavg()[0])
-    print(f"{w}x{h}, {a.spp} spp, {a.floor} floor, threads {a.threads or os.cpu_count()}, "
+    route = ", wavefront route" if a.wavefront else ""
+    print(f"{w}x{h}, {a.spp} spp, {a.floor} floor{route}, threads {a.threads or os.cpu_count()}, "
           f"load average {min(loads):.1f}-{max(loads):.1f}, medians of {a.repeat}")
     for t, rs in runs.items():
         wall = sorted(r["wall"] for r in rs)

@@ -163,6 +163,7 @@ class QuadricAccelerator:
         self._order = np.ascontiguousarray(order)
         self._prims = np.take(prims, self._order, axis=0)
         self._inv = inv
+        self._fwd = fwd
         self._n_bvh = len(idx_b)
         if map is None:
             from .embree import MeshAccelerator  # its pool, without any meshes
@@ -178,6 +179,18 @@ class QuadricAccelerator:
     @property
     def bvh(self) -> BVH:
         return self._bvh
+
+    @property
+    def tables(self) -> tuple:
+        """(nodes, rows in leaf order, inverse affine table, n_bvh, leaf order): what a
+        kernel tracing with `bvh_kernels.trace` itself needs (row i of the sorted rows
+        is constructor row order[i]; rows from n_bvh on are unbounded)."""
+        return self._bvh.nodes, self._prims, self._inv, self._n_bvh, self._order
+
+    @property
+    def xforms(self) -> np.ndarray:
+        """The local -> world affine table the rows refer to (m, 12)."""
+        return self._fwd
 
     @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:

@@ -20,8 +20,8 @@ from numba import njit
 
 from .quadric_kernels import intersect_prim, prim_normal
 
-__all__ = ["build_kernel", "closest_kernel", "occluded_kernel", "BINS", "MAX_LEAF", "MIN_SPLIT",
-           "NODE", "BOX", "CHILD", "COUNT"]
+__all__ = ["build_kernel", "closest_kernel", "occluded_kernel", "trace", "trace_ray", "BINS",
+           "MAX_LEAF", "MIN_SPLIT", "NODE", "BOX", "CHILD", "COUNT"]
 
 NODE, BOX, CHILD, COUNT = 8, 0, 6, 7  # node row width; columns: box (6), child, count
 
@@ -226,7 +226,7 @@ def _inverse(d):  # pragma: no cover
 
 
 @njit(**dict(_OPTS, inline="always"))
-def _trace(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh,
+def trace(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh,
            stack_node, stack_t, any_hit):  # pragma: no cover
     """(t, sorted primitive index or -1, part) of the closest hit (or, with ``any_hit``,
     the first found) in (0, tmax]. Primitives from n_bvh on are unbounded: tested
@@ -282,6 +282,16 @@ def _trace(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh,
 
 
 @njit(**_NO_NRT)
+def trace_ray(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh, stack_node, stack_t,
+              any_hit):  # pragma: no cover
+    """`trace` compiled as a function of its own (one per literal any_hit), which both
+    kernels below and the path integrator's fused kernel call: inlined, each caller
+    compiled the traversal and its intersectors again (~20 s of CPU per copy, cold)."""
+    return trace(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh, stack_node, stack_t,
+                 any_hit)
+
+
+@njit(**_NO_NRT)
 def closest_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, order, n_bvh,
                    stack_node, stack_t, t_out, prim_out, normal_out):  # pragma: no cover
     """Closest hits of rays a..b: t (inf on a miss), original primitive index (-1),
@@ -290,8 +300,8 @@ def closest_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, order, n_bvh,
     for r in range(a, b):
         ox, oy, oz = origins[r, 0], origins[r, 1], origins[r, 2]
         dx, dy, dz = dirs[r, 0], dirs[r, 1], dirs[r, 2]
-        t, i, part = _trace(ox, oy, oz, dx, dy, dz, tmax[r], nodes, prims, inv,
-                            n_bvh, stack_node, stack_t, False)
+        t, i, part = trace_ray(ox, oy, oz, dx, dy, dz, tmax[r], nodes, prims, inv,
+                               n_bvh, stack_node, stack_t, False)
         if i < 0:
             t_out[r] = np.inf
             prim_out[r] = -1
@@ -312,7 +322,7 @@ def occluded_kernel(a, b, origins, dirs, tmax, rows, nodes, prims, inv, n_bvh, s
     gather = rows.shape[0] > 0
     for r in range(a, b):
         k = rows[r] if gather else r
-        _, i, _ = _trace(origins[k, 0], origins[k, 1], origins[k, 2], dirs[k, 0], dirs[k, 1],
-                         dirs[k, 2], tmax[k], nodes, prims, inv, n_bvh,
-                         stack_node, stack_t, True)
+        _, i, _ = trace_ray(origins[k, 0], origins[k, 1], origins[k, 2], dirs[k, 0],
+                            dirs[k, 1], dirs[k, 2], tmax[k], nodes, prims, inv, n_bvh,
+                            stack_node, stack_t, True)
         out[r] = i >= 0

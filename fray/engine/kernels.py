@@ -18,7 +18,7 @@ from .rng import uniform
 from .sampler import INDEPENDENT, draw2
 from .vecmath import add, dot, face_forward, length, neg, normalize, scale, store3, sub
 
-__all__ = ["camera_rays", "add_sky", "first_hit_aovs", "strata_rays", "contrast",
+__all__ = ["camera_rays", "add_sky", "sky", "first_hit_aovs", "strata_rays", "contrast",
            "spawn_origin", "leave_side", "shading_frame", "GRAZE"]
 
 GRAZE = 1e-4  # cosine a direction bent back to its side of a surface keeps with it
@@ -89,25 +89,32 @@ def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed
         store3(dirs, i, 0, scale(d, 1.0 / length(d)))
 
 
+@numba.njit(inline="always", cache=True)
+def sky(d, horizon, zenith):
+    """The sky's radiance along d: horizon blended to zenith by d's clipped y."""
+    t = d[1]
+    if t < 0.0:  # np.clip(y, 0, 1), NaN stays NaN
+        t = 0.0
+    elif t > 1.0:
+        t = 1.0
+    return ((1 - t) * horizon[0] + t * zenith[0], (1 - t) * horizon[1] + t * zenith[1],
+            (1 - t) * horizon[2] + t * zenith[2])
+
+
 @numba.njit(cache=True, nogil=True)
 def add_sky(a, b, radiance, sample_id, weight, dirs, obj, horizon, zenith):
     """radiance[sample_id] += weight * sky(dir) for the rays in a..b that missed (obj < 0).
 
-    The sky blends horizon to zenith by the direction's clipped y. Rays are taken in
-    order, so where several rays add to one sample (later bounces), one call over all
-    of them sums like np.add.at; chunks may run in parallel only where each sample has
-    one ray (the first bounce).
+    Rays are taken in order, so where several rays add to one sample (later bounces), one
+    call over all of them sums like np.add.at; chunks may run in parallel only where each
+    sample has one ray (the first bounce).
     """
     for i in range(a, b):
         if obj[i] < 0:
-            t = dirs[i, 1]
-            if t < 0.0:  # np.clip(y, 0, 1), NaN stays NaN
-                t = 0.0
-            elif t > 1.0:
-                t = 1.0
+            le = sky((dirs[i, 0], dirs[i, 1], dirs[i, 2]), horizon, zenith)
             s = sample_id[i]
             for c in range(3):
-                radiance[s, c] += weight[i, c] * ((1 - t) * horizon[c] + t * zenith[c])
+                radiance[s, c] += weight[i, c] * le[c]
 
 
 @numba.njit(cache=True, nogil=True)

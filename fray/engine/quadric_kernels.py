@@ -8,6 +8,8 @@ q = -(b' + sign(b') sqrt(b'^2 - A C)), roots q / A and C / q, with the discrimin
 written from cross products (sphere: A (r^2 - |l|^2), l the ray's closest approach)
 so that far and grazing rays keep their digits.
 
+Triangles (`_triangle`) are Moller-Trumbore in float64, part 0, normal e1 x e2.
+
 ``tmin`` is relative, T_EPS (primitive size + origin distance) / |d|: a ray starting
 on a surface (its near root is rounding noise around 0) does not hit that surface
 again, while a hit farther than 1e-9 of the scene's scale from the origin is kept.
@@ -40,10 +42,15 @@ from .quadric_layout import (
     SPHERE,
     SPHERE_C,
     SPHERE_R,
+    TRI_E1,
+    TRI_E2,
+    TRI_V0,
+    TRIANGLE,
     XF,
 )
 
-__all__ = ["T_EPS", "intersect_prim", "prim_normal", "bounds_kernel", "brute_force_kernel"]
+__all__ = ["T_EPS", "intersect_prim", "prim_normal", "triangle_uv", "bounds_kernel",
+           "brute_force_kernel"]
 
 T_EPS = 1e-9
 _OPTS = dict(cache=True, nogil=True, error_model="numpy")
@@ -202,6 +209,47 @@ def _plane(p, i, ox, oy, oz, dx, dy, dz, dlen, tmax):  # pragma: no cover
 
 
 @njit(**_INLINE)
+def _moller_trumbore(p, i, ox, oy, oz, dx, dy, dz):  # pragma: no cover
+    """(t, u, v) of the ray's plane crossing with triangle row i and its barycentrics
+    (Moller-Trumbore, float64); t = inf where the ray is parallel to the plane."""
+    ax, ay, az = p[i, TRI_E1], p[i, TRI_E1 + 1], p[i, TRI_E1 + 2]
+    bx, by, bz = p[i, TRI_E2], p[i, TRI_E2 + 1], p[i, TRI_E2 + 2]
+    px, py, pz = dy * bz - dz * by, dz * bx - dx * bz, dx * by - dy * bx
+    det = ax * px + ay * py + az * pz
+    if det == 0.0:
+        return np.inf, -1.0, -1.0
+    inv = 1.0 / det
+    tx, ty, tz = ox - p[i, TRI_V0], oy - p[i, TRI_V0 + 1], oz - p[i, TRI_V0 + 2]
+    u = (tx * px + ty * py + tz * pz) * inv
+    qx, qy, qz = ty * az - tz * ay, tz * ax - tx * az, tx * ay - ty * ax
+    v = (dx * qx + dy * qy + dz * qz) * inv
+    return (bx * qx + by * qy + bz * qz) * inv, u, v
+
+
+@njit(**_INLINE)
+def _triangle(p, i, ox, oy, oz, dx, dy, dz, dlen, tmax):  # pragma: no cover
+    """Moller-Trumbore, edges included (a ray through a shared edge hits one side);
+    tmin as the quadrics' from the triangle's size and the origin's distance (L1)."""
+    t, u, v = _moller_trumbore(p, i, ox, oy, oz, dx, dy, dz)
+    if not (u >= 0.0 and v >= 0.0 and u + v <= 1.0):
+        return np.inf, -1
+    size = 0.0
+    for j in range(3):
+        size += abs(p[i, TRI_E1 + j]) + abs(p[i, TRI_E2 + j])
+    dist = abs(ox - p[i, TRI_V0]) + abs(oy - p[i, TRI_V0 + 1]) + abs(oz - p[i, TRI_V0 + 2])
+    if T_EPS * (size + dist) / dlen < t <= tmax:
+        return t, 0
+    return np.inf, -1
+
+
+@njit(**_INLINE)
+def triangle_uv(p, i, ox, oy, oz, dx, dy, dz):  # pragma: no cover
+    """Barycentrics (u, v) of v1 and v2 at the hit `intersect_prim` found on triangle i."""
+    _, u, v = _moller_trumbore(p, i, ox, oy, oz, dx, dy, dz)
+    return u, v
+
+
+@njit(**_INLINE)
 def _local(inv, xf, ox, oy, oz, dx, dy, dz):  # pragma: no cover
     """The ray in a primitive's local frame (``inv``: world -> local, row-major 3x4)."""
     m = inv[xf]
@@ -232,6 +280,8 @@ def intersect_prim(p, inv, i, ox, oy, oz, dx, dy, dz, tmax):  # pragma: no cover
         return _box(p, i, ox, oy, oz, dx, dy, dz, dlen, tmax)
     if kind == PLANE:
         return _plane(p, i, ox, oy, oz, dx, dy, dz, dlen, tmax)
+    if kind == TRIANGLE:
+        return _triangle(p, i, ox, oy, oz, dx, dy, dz, dlen, tmax)
     return np.inf, -1
 
 
@@ -261,6 +311,10 @@ def _local_normal(p, i, part, x, y, z):  # pragma: no cover
         s = 1.0 if part & 1 else -1.0
         ax = part >> 1
         return (s if ax == 0 else 0.0), (s if ax == 1 else 0.0), (s if ax == 2 else 0.0)
+    if kind == TRIANGLE:  # e1 x e2
+        ax, ay, az = p[i, TRI_E1], p[i, TRI_E1 + 1], p[i, TRI_E1 + 2]
+        bx, by, bz = p[i, TRI_E2], p[i, TRI_E2 + 1], p[i, TRI_E2 + 2]
+        return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
     return p[i, PLANE_N], p[i, PLANE_N + 1], p[i, PLANE_N + 2]
 
 
@@ -324,6 +378,12 @@ def bounds_kernel(p, fwd, lo, hi):  # pragma: no cover
             for j in range(3):
                 lo[k, j] = p[k, BOX_LO + j]
                 hi[k, j] = p[k, BOX_HI + j]
+        elif kind == TRIANGLE:
+            for j in range(3):
+                v0 = p[k, TRI_V0 + j]
+                a, b = v0 + p[k, TRI_E1 + j], v0 + p[k, TRI_E2 + j]
+                lo[k, j] = min(v0, min(a, b))
+                hi[k, j] = max(v0, max(a, b))
         else:
             for j in range(3):
                 lo[k, j] = -np.inf

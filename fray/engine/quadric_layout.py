@@ -1,6 +1,6 @@
 """Quadric primitives as data: one float64 row per primitive, named columns.
 
-Every exact primitive (sphere, cone/cylinder, disc, box, plane) is one row of ``ROW``
+Every exact primitive (sphere, cone/cylinder, disc, box, plane, triangle) is one row of ``ROW``
 float64 values: its kind, flags, an optional transform index and its parameters in
 world space (POV-Ray's own parameters: a cone is p0, r0, p1, r1). Rigid motions and
 uniform scales of a group keep a cone a cone, so they are applied to the parameters
@@ -8,6 +8,11 @@ and cost nothing at trace time. A non-uniform scale or shear (an ellipsoid, an
 elliptic cone) sets ``XF`` to a row of a separate (m, 12) table of affine maps
 (row-major 3x4, local -> world); the parameters are then in that local frame and the
 kernel intersects the ray mapped by the inverse (t is unchanged by an affine map).
+
+A triangle (TRIANGLE: corner v0 and edges e1 = v1 - v0, e2 = v2 - v0, so the
+intersection test subtracts nothing per ray) is always in world space; it lets the
+path integrator's fused route (`integrators/fused.py`) trace small meshes with the
+exact shapes in one numba BVH, its outward normal e1 x e2 as a mesh face's.
 
 The builders below are vectorised (one call for a million spheres) and validate their
 input, naming the index of the first bad primitive. Cones store their axis as a unit
@@ -20,15 +25,16 @@ import numpy as np
 
 __all__ = [
     "ROW", "KIND", "FLAGS", "XF",
-    "SPHERE", "CONE", "DISC", "BOX", "PLANE", "KIND_NAMES",
+    "SPHERE", "CONE", "DISC", "BOX", "PLANE", "TRIANGLE", "KIND_NAMES",
     "CAPPED",
     "SPHERE_C", "SPHERE_R",
     "CONE_P0", "CONE_AXIS", "CONE_LEN", "CONE_R0", "CONE_R1",
     "DISC_C", "DISC_N", "DISC_R", "DISC_HOLE",
     "BOX_LO", "BOX_HI",
     "PLANE_N", "PLANE_D",
+    "TRI_V0", "TRI_E1", "TRI_E2",
     "XF_WIDTH",
-    "spheres", "cones", "cylinders", "discs", "boxes", "planes", "validate",
+    "spheres", "cones", "cylinders", "discs", "boxes", "planes", "triangles", "validate",
 ]
 
 # -- columns common to all kinds -----------------------------------------------------
@@ -38,8 +44,8 @@ XF = 2     # row of the affine table, or -1 for world-space parameters
 ROW = 12   # width of a primitive row
 
 # -- kinds ---------------------------------------------------------------------------
-SPHERE, CONE, DISC, BOX, PLANE = 0, 1, 2, 3, 4
-KIND_NAMES = ("sphere", "cone", "disc", "box", "plane")
+SPHERE, CONE, DISC, BOX, PLANE, TRIANGLE = 0, 1, 2, 3, 4, 5
+KIND_NAMES = ("sphere", "cone", "disc", "box", "plane", "triangle")
 
 # -- flags ---------------------------------------------------------------------------
 CAPPED = 1  # cone/cylinder with end discs (POV-Ray's default; ``open`` clears it)
@@ -50,6 +56,7 @@ CONE_P0, CONE_AXIS, CONE_LEN, CONE_R0, CONE_R1 = 3, 6, 9, 10, 11
 DISC_C, DISC_N, DISC_R, DISC_HOLE = 3, 6, 9, 10  # POV-Ray's disc {c, n, r, hole}
 BOX_LO, BOX_HI = 3, 6
 PLANE_N, PLANE_D = 3, 6  # POV-Ray's plane {n, d}: points with n . p = d
+TRI_V0, TRI_E1, TRI_E2 = 3, 6, 9  # corner v0, edges v1 - v0 and v2 - v0
 
 # Affine table: row-major 3x4 local -> world (linear part then translation per row).
 XF_WIDTH = 12
@@ -165,6 +172,20 @@ def planes(normals, distances, xf=None) -> np.ndarray:
     return rows
 
 
+def triangles(v0, v1, v2) -> np.ndarray:
+    """Rows of triangles with corners v0, v1, v2 (each (n, 3)); outward is (v1 - v0) x
+    (v2 - v0), as for a mesh face. Degenerate ones are valid and never hit."""
+    a = _vectors(v0, None, "v0")
+    n = a.shape[0]
+    b, c = _vectors(v1, n, "v1"), _vectors(v2, n, "v2")
+    rows = _rows(n, TRIANGLE, None)
+    rows[:, TRI_V0:TRI_V0 + 3] = a
+    rows[:, TRI_E1:TRI_E1 + 3] = b - a
+    rows[:, TRI_E2:TRI_E2 + 3] = c - a
+    validate(rows)
+    return rows
+
+
 def validate(rows: np.ndarray, n_xf: int | None = None) -> None:
     """Raise ValueError naming the first primitive whose row is not a valid primitive.
 
@@ -176,10 +197,11 @@ def validate(rows: np.ndarray, n_xf: int | None = None) -> None:
         raise ValueError(f"primitives must be float64 (n, {ROW}), got {rows.dtype} {rows.shape}")
     k = rows[:, KIND]
     _first_bad(~np.isfinite(rows).all(axis=1), "parameter is NaN or infinite")
-    _first_bad(~np.isin(k, (SPHERE, CONE, DISC, BOX, PLANE)), "unknown kind")
+    _first_bad(~np.isin(k, (SPHERE, CONE, DISC, BOX, PLANE, TRIANGLE)), "unknown kind")
     xf = rows[:, XF]
     top = np.inf if n_xf is None else n_xf
     _first_bad((xf != np.floor(xf)) | (xf < -1) | (xf >= top), "transform index out of range")
+    _first_bad((k == TRIANGLE) & (xf != -1), "a triangle is in world space (xf -1)")
     sph, con, dsc = k == SPHERE, k == CONE, k == DISC
     _first_bad(sph & ~(rows[:, SPHERE_R] > 0), "sphere radius must be > 0")
     r0, r1 = rows[:, CONE_R0], rows[:, CONE_R1]

@@ -41,6 +41,7 @@ from ..layout import (
 from ..sampler import code
 from ..texturing import hit_materials
 from ..tracer import closest_hit
+from . import fused
 from .path_kernels import (
     add_direct,
     add_emission,
@@ -126,12 +127,47 @@ def _emitter_tables(built, n_lights):
             NO_ENV if env is None else env, n_lights - 1 if env is not None else -1)
 
 
+class _Shared:
+    """What both routes read of a band's scene: materials, the light table and its
+    power cdf, the emitter tables, the background, the sampler, and the AOV arrays
+    (in band.aovs)."""
+
+    def __init__(self, band, n):
+        built, scene = band.built, band.scene
+        self.sampler = code(scene.sampler)  # the driver jittered the camera rays with it too
+        self.materials, self.lights = built.materials, light_table(built)
+        # hit_lights tests these; emitters are traced
+        self.area_lights = self.lights[:len(built.lights)]
+        self.emitter_of, self.tris, self.env, self.env_light = _emitter_tables(
+            built, len(self.lights))
+        self.sky, self.sky_args = background(built, scene)
+        self.horizon = self.zenith = np.zeros(3)
+        if self.env_light < 0:
+            self.horizon, self.zenith = self.sky_args
+        choice = _light_choice(built, self.lights)
+        self.nee = choice is not None
+        self.cdf, self.pick = choice if choice is not None else (
+            np.ones(1), np.zeros(max(1, len(self.lights))))
+        self.roulette_depth = ROULETTE_DEPTH
+        self.albedo, self.normal = np.zeros((n, 3)), np.zeros((n, 3))
+        band.aovs.update(albedo=self.albedo, normal=self.normal)
+
+
 def radiance(band, origins, dirs, first):
     """Radiance (n, 3) of the band's n camera rays, whose closest hits are `first`; the
-    albedo and normal of each path's first non-delta vertex go to band.aovs."""
+    albedo and normal of each path's first non-delta vertex go to band.aovs. Scenes the
+    numba BVH traces alone take the fused route (`fused`), the others the wavefront."""
+    shared = _Shared(band, len(dirs))
+    if fused.eligible(band.built):
+        return fused.radiance(band, origins, dirs, first, shared)
+    return _wavefront(band, origins, dirs, first, shared)
+
+
+def _wavefront(band, origins, dirs, first, shared):
+    """`radiance` one bounce at a time: each kernel over all live paths, then the next."""
     built, scene = band.built, band.scene
     pixels, spp, seed, stats = band.pixels, band.spp, band.seed, band.stats
-    sampler = code(scene.sampler)  # the driver jittered the camera rays with it too
+    sampler = shared.sampler
     n = len(dirs)
     origins = np.ascontiguousarray(origins)  # one array type for every bounce: one compile
     rad = np.zeros((n, 3))
@@ -140,15 +176,13 @@ def radiance(band, origins, dirs, first):
     sample_id = np.arange(n)
     prev_pdf = np.zeros(n)
     prev_delta = np.ones(n, dtype=bool)  # the camera: emission seen from it is unweighted
-    materials, lights = built.materials, light_table(built)
-    area_lights = lights[:len(built.lights)]  # hit_lights tests these; emitters are traced
-    emitter_of, tris, env, env_light = _emitter_tables(built, len(lights))
-    sky, sky_args = background(built, scene)
-    choice = _light_choice(built, lights)
-    cdf, pick = choice if choice is not None else (np.ones(1), np.zeros(max(1, len(lights))))
+    materials, lights, area_lights = shared.materials, shared.lights, shared.area_lights
+    emitter_of, tris, env, env_light = shared.emitter_of, shared.tris, shared.env, \
+        shared.env_light
+    sky, sky_args = shared.sky, shared.sky_args
+    cdf, pick = shared.cdf, shared.pick
     found = np.zeros(n, dtype=bool)
-    albedo, normal = np.zeros((n, 3)), np.zeros((n, 3))
-    band.aovs.update(albedo=albedo, normal=normal)
+    albedo, normal = shared.albedo, shared.normal
     h = first
     for depth in range(scene.max_depth + 1):
         k = len(dirs)
@@ -177,7 +211,7 @@ def radiance(band, origins, dirs, first):
                   albedo, normal)
         if depth == scene.max_depth:
             break
-        if choice is not None:
+        if shared.nee:
             so, sd, st, srgb = np.empty((m, 3)), np.empty((m, 3)), np.empty(m), np.empty((m, 3))
             band.each(direct_light, m, idx, row, h.position, shading, h.geo_normal, dirs,
                       h.offset, table, lights, tris, env, cdf, pick, sample_id, pixels,

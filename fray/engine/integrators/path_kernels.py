@@ -64,7 +64,8 @@ from ..vecmath import add, cross, div, dot, face_forward, length, load3, neg, sc
 from .bsdf_kernels import evaluate, frame, nondelta, sample
 
 __all__ = ["hit_lights", "add_emission", "add_environment", "direct_light", "add_direct",
-           "scatter", "compact", "record_aovs", "power_heuristic", "ROULETTE_CAP", "SHADOW_EPSILON"]
+           "scatter", "compact", "record_aovs", "power_heuristic", "ROULETTE_CAP", "SHADOW_EPSILON",
+           "nearest_light", "emission", "environment", "direct", "scatter_one", "first_aov"]
 
 ROULETTE_CAP = 0.95  # a path survives Russian roulette with at most this probability
 # A shadow ray to a point on an emissive mesh stops this fraction of its length short, so
@@ -75,6 +76,10 @@ SHADOW_EPSILON = 1e-4
 # inlined calls (numba's pruning gives up on branchy code), which also made two threads
 # contend for those counts' cache lines.
 _KERNEL = dict(cache=True, nogil=True, _nrt=False)
+# The two big per-ray steps are functions of their own, not inlined: the wavefront's
+# kernel and the fused route's (`fused_kernels`) call one compiled copy, so a cold cache
+# compiles them once (inlined, the fused kernel took ~60 s of CPU to compile).
+_STEP = dict(cache=True, _nrt=False)
 
 
 @numba.njit(cache=True, inline="always")
@@ -261,71 +266,89 @@ def _sample_light(lights, li, tris, env, p, u1, u2):
     return wi, dist, _radiance(lights, li), _light_pdf(lights, li, p, wi, dist), False
 
 
+@numba.njit(cache=True, inline="always")
+def nearest_light(lights, o, d, t_hit):
+    """(index, distance) of the nearest area light on ray o + t d nearer than its closest
+    hit t_hit; (-1, inf) for none."""
+    best = t_hit
+    k = -1
+    for li in range(lights.shape[0]):
+        t = _intersect_light(lights, li, o, d)
+        if t < best:
+            best = t
+            k = li
+    return k, (best if k >= 0 else np.inf)
+
+
+@numba.njit(cache=True, inline="always")
+def emission(li, light_t, m, t_hit, o, d, ng, lights, pick, emitter_of, materials,
+             prev_pdf, prev_delta):
+    """(radiance, weight, any) emitted towards a ray o + t d that ends on area light li
+    (>= 0, at light_t) or else on object m (>= 0, at t_hit, geometric normal ng: its
+    MAT_EMISSION): weighted by the power heuristic against next-event estimation unless
+    the previous vertex was a delta lobe or the camera (prev_delta), or the surface is
+    not a light next-event estimation samples (emitter_of[m] < 0: emissive implicit
+    surfaces and exact shapes other than spheres). any is False where it ends on neither."""
+    if li >= 0:
+        w = 1.0
+        if not prev_delta:
+            w = power_heuristic(prev_pdf, pick[li] * _light_pdf(lights, li, o, d, light_t))
+        return _radiance(lights, li), w, True
+    if m >= 0:
+        w = 1.0
+        le = emitter_of[m]
+        if le >= 0 and not prev_delta:
+            w = power_heuristic(prev_pdf, pick[le] * _emitter_pdf(lights, le, o, d, t_hit, ng))
+        return load3(materials, m, MAT_EMISSION), w, True
+    return (0.0, 0.0, 0.0), 0.0, False
+
+
+@numba.njit(cache=True, inline="always")
+def environment(env, env_light, pick, d, prev_pdf, prev_delta):
+    """(map radiance, weight) seen along d by a ray that leaves the scene, weighted by the
+    power heuristic against next-event estimation of the map (light env_light) unless the
+    previous vertex was a delta lobe or the camera."""
+    le = env_radiance(env, d)
+    w = 1.0
+    if not prev_delta:
+        w = power_heuristic(prev_pdf, pick[env_light] * env_pdf(env, d))
+    return le, w
+
+
 @numba.njit(**_KERNEL)
 def hit_lights(a, b, origins, dirs, t_hit, lights, light, light_t):
     """For rays a..b: the nearest area light nearer than the ray's closest hit (light[i],
-    -1 for none) and its distance."""
+    -1 for none) and its distance (`nearest_light`)."""
     for i in range(a, b):
-        o = load3(origins, i, 0)
-        d = load3(dirs, i, 0)
-        best = t_hit[i]
-        k = -1
-        for li in range(lights.shape[0]):
-            t = _intersect_light(lights, li, o, d)
-            if t < best:
-                best = t
-                k = li
-        light[i] = k
-        light_t[i] = best if k >= 0 else np.inf
+        light[i], light_t[i] = nearest_light(lights, load3(origins, i, 0), load3(dirs, i, 0),
+                                             t_hit[i])
 
 
 @numba.njit(**_KERNEL)
 def add_emission(a, b, radiance, sample_id, beta, origins, dirs, obj, t_hit, geo_normal,
                  light, light_t, lights, pick, emitter_of, materials, prev_pdf, prev_delta):
-    """radiance[sample_id] += beta * emitted radiance where rays a..b end: an area light,
-    or a surface's MAT_EMISSION. Weighted by the power heuristic against next-event
-    estimation unless the previous vertex was a delta lobe or the camera (prev_delta),
-    or the surface is not a light next-event estimation samples (emitter_of[obj] < 0:
-    emissive implicit surfaces and exact shapes other than spheres)."""
+    """radiance[sample_id] += beta * emitted radiance (`emission`) where rays a..b end on an
+    area light or a surface."""
     for i in range(a, b):
-        s = sample_id[i]
-        li = light[i]
-        if li >= 0:
-            le = _radiance(lights, li)
-            w = 1.0
-            if not prev_delta[i]:
-                pl = pick[li] * _light_pdf(lights, li, load3(origins, i, 0),
-                                           load3(dirs, i, 0), light_t[i])
-                w = power_heuristic(prev_pdf[i], pl)
+        le, w, emits = emission(light[i], light_t[i], obj[i], t_hit[i], load3(origins, i, 0),
+                                load3(dirs, i, 0), load3(geo_normal, i, 0), lights, pick,
+                                emitter_of, materials, prev_pdf[i], prev_delta[i])
+        if emits:
+            s = sample_id[i]
             for c in range(3):
                 radiance[s, c] += beta[i, c] * le[c] * w
-        elif obj[i] >= 0:
-            m = obj[i]
-            w = 1.0
-            le = emitter_of[m]
-            if le >= 0 and not prev_delta[i]:
-                pl = pick[le] * _emitter_pdf(lights, le, load3(origins, i, 0),
-                                             load3(dirs, i, 0), t_hit[i],
-                                             load3(geo_normal, i, 0))
-                w = power_heuristic(prev_pdf[i], pl)
-            for c in range(3):
-                radiance[s, c] += beta[i, c] * materials[m, MAT_EMISSION + c] * w
 
 
 @numba.njit(**_KERNEL)
 def add_environment(a, b, radiance, sample_id, beta, dirs, ends, env, env_light, pick,
                     prev_pdf, prev_delta):
-    """radiance[sample_id] += beta * map radiance for rays a..b that leave the scene
-    (ends < 0), weighted by the power heuristic against next-event estimation of the map
-    (light env_light) unless the previous vertex was a delta lobe or the camera."""
+    """radiance[sample_id] += beta * map radiance (`environment`) for rays a..b that leave
+    the scene (ends < 0)."""
     for i in range(a, b):
         if ends[i] >= 0:
             continue
-        d = load3(dirs, i, 0)
-        le = env_radiance(env, d)
-        w = 1.0
-        if not prev_delta[i]:
-            w = power_heuristic(prev_pdf[i], pick[env_light] * env_pdf(env, d))
+        le, w = environment(env, env_light, pick, load3(dirs, i, 0), prev_pdf[i],
+                            prev_delta[i])
         s = sample_id[i]
         for c in range(3):
             radiance[s, c] += beta[i, c] * le[c] * w
@@ -346,61 +369,67 @@ def _pick_light(cdf, u):
     return lo
 
 
+@numba.njit(**_STEP)
+def direct(m, p, normal, g, d, offset, materials, lights, tris, env, cdf, pick, pixel, smp,
+           seed, sampler, bounce, beta):
+    """Next-event estimation at a hit p of ray direction d on material row m (shading
+    normal, geometric normal g, spawn offset): one light chosen by power (cdf, pick), one
+    point on it: (shadow-ray origin, direction, tmax, unshadowed contribution beta * f cos
+    L / p, power-heuristic weighted for area lights); tmax 0 where there is nothing to
+    trace."""
+    none = (0.0, 0.0, 1.0)
+    black = (0.0, 0.0, 0.0)
+    if not nondelta(materials, m):
+        return p, none, 0.0, black  # only delta lobes: no light sample can be reflected
+    n = face_forward(normal, d)
+    ng = face_forward(g, d)
+    dim = bounce * DIM_STRIDE
+    li = _pick_light(cdf, draw(sampler, seed, pixel, smp, dim + DIM_PATH_LIGHT))
+    u1, u2 = draw2(sampler, seed, pixel, smp, dim + DIM_PATH_LIGHT_POINT)
+    wi, dist, le, pdf_l, delta = _sample_light(lights, li, tris, env, p, u1, u2)
+    if pdf_l <= 0.0:
+        return p, none, 0.0, black
+    f, pdf_b = evaluate(materials, m, n, ng, neg(d), wi, dot(g, d) < 0.0)
+    if pdf_b <= 0.0:
+        return p, none, 0.0, black
+    pl = pick[li] * pdf_l
+    w = 1.0 / pick[li] if delta else power_heuristic(pl, pdf_b) / pl
+    e = abs(dot(n, wi)) * w
+    rgb = (beta[0] * f[0] * le[0] * e, beta[1] * f[1] * le[1] * e, beta[2] * f[2] * le[2] * e)
+    if not (rgb[0] > 0.0 or rgb[1] > 0.0 or rgb[2] > 0.0):
+        return p, none, 0.0, rgb
+    side = offset if dot(ng, wi) > 0.0 else -offset
+    so = add(p, scale(ng, side))
+    kind = int(lights[li, LIGHT_KIND])
+    if kind == LIGHT_SHAPE_SPHERE:  # in the accelerator: stop short of where the shadow
+        # ray itself meets it (near its silhouette, the offset origin's ray can enter the
+        # sphere well before the sampled point)
+        t = _intersect_light(lights, li, so, wi)
+        if t < np.inf:
+            return so, wi, t * (1.0 - SHADOW_EPSILON), rgb
+        dist *= 1.0 - SHADOW_EPSILON
+    if kind == LIGHT_MESH:  # in the accelerator
+        dist *= 1.0 - SHADOW_EPSILON
+    return so, wi, (max(dist - offset, 0.0) if dist < np.inf else dist), rgb
+
+
 @numba.njit(**_KERNEL)
 def direct_light(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, lights,
                  tris, env, cdf, pick, sample_id, pixels, spp, seed, sampler, bounce, beta,
                  s_orig, s_dir, s_tmax, s_rgb):
-    """Next-event estimation for hit rays idx[i], i in a..b: one light chosen by power
-    (cdf, pick), one point on it, and the shadow ray plus the unshadowed contribution
-    beta * f cos L / p (power-heuristic weighted for area lights), written at i; tmax 0
-    where there is nothing to trace."""
+    """Next-event estimation (`direct`) for hit rays idx[i], i in a..b: the shadow ray and
+    the unshadowed contribution, written at i."""
     for i in range(a, b):
         r = idx[i]
-        m = obj[r]
-        s_tmax[i] = 0.0
-        store3(s_rgb, i, 0, (0.0, 0.0, 0.0))
-        store3(s_orig, i, 0, load3(pos, r, 0))
-        store3(s_dir, i, 0, (0.0, 0.0, 1.0))
-        if not nondelta(materials, m):
-            continue  # only delta lobes: no light sample can be reflected
-        d = load3(dirs, r, 0)
-        g = load3(geo_normal, r, 0)
-        n = face_forward(load3(normal, r, 0), d)
-        ng = face_forward(g, d)
-        pixel = pixels[sample_id[r] // spp]
-        smp = sample_id[r] % spp
-        dim = bounce * DIM_STRIDE
-        li = _pick_light(cdf, draw(sampler, seed, pixel, smp, dim + DIM_PATH_LIGHT))
-        u1, u2 = draw2(sampler, seed, pixel, smp, dim + DIM_PATH_LIGHT_POINT)
-        p = load3(pos, r, 0)
-        wi, dist, le, pdf_l, delta = _sample_light(lights, li, tris, env, p, u1, u2)
-        if pdf_l <= 0.0:
-            continue
-        f, pdf_b = evaluate(materials, m, n, ng, neg(d), wi, dot(g, d) < 0.0)
-        if pdf_b <= 0.0:
-            continue
-        pl = pick[li] * pdf_l
-        w = 1.0 / pick[li] if delta else power_heuristic(pl, pdf_b) / pl
-        e = abs(dot(n, wi)) * w
-        for c in range(3):
-            s_rgb[i, c] = beta[r, c] * f[c] * le[c] * e
-        if s_rgb[i, 0] > 0.0 or s_rgb[i, 1] > 0.0 or s_rgb[i, 2] > 0.0:
-            side = offset[r] if dot(ng, wi) > 0.0 else -offset[r]
-            so = add(p, scale(ng, side))
-            store3(s_orig, i, 0, so)
-            store3(s_dir, i, 0, wi)
-            kind = int(lights[li, LIGHT_KIND])
-            if kind == LIGHT_SHAPE_SPHERE:  # in the accelerator: stop short of where the
-                # shadow ray itself meets it (near its silhouette, the offset origin's ray
-                # can enter the sphere well before the sampled point)
-                t = _intersect_light(lights, li, so, wi)
-                if t < np.inf:
-                    s_tmax[i] = t * (1.0 - SHADOW_EPSILON)
-                    continue
-                dist *= 1.0 - SHADOW_EPSILON
-            if kind == LIGHT_MESH:  # in the accelerator
-                dist *= 1.0 - SHADOW_EPSILON
-            s_tmax[i] = max(dist - offset[r], 0.0) if dist < np.inf else dist
+        so, sd, st, rgb = direct(obj[r], load3(pos, r, 0), load3(normal, r, 0),
+                                 load3(geo_normal, r, 0), load3(dirs, r, 0), offset[r],
+                                 materials, lights, tris, env, cdf, pick,
+                                 pixels[sample_id[r] // spp], sample_id[r] % spp, seed,
+                                 sampler, bounce, load3(beta, r, 0))
+        store3(s_orig, i, 0, so)
+        store3(s_dir, i, 0, sd)
+        s_tmax[i] = st
+        store3(s_rgb, i, 0, rgb)
 
 
 @numba.njit(**_KERNEL)
@@ -413,43 +442,51 @@ def add_direct(a, b, radiance, sample_id, idx, s_rgb, visible):
                 radiance[s, c] += s_rgb[i, c]
 
 
+@numba.njit(**_STEP)
+def scatter_one(m, p, normal, g, d, offset, materials, beta, eta_scale, pixel, smp, seed,
+                sampler, bounce, roulette_depth):
+    """The BSDF-sampled continuation of a ray of direction d hitting p on material row m:
+    (origin offset to the side wi leaves by, wi, throughput, eta scale, pdf, delta,
+    alive); alive False where the path ends (absorbed, or lost at Russian roulette,
+    played from bounce `roulette_depth` on with survival min(max beta * eta scale,
+    ROULETTE_CAP), as Mitsuba 3 does)."""
+    entering = dot(g, d) < 0.0
+    n = face_forward(normal, d)
+    ng = face_forward(g, d)
+    dim = bounce * DIM_STRIDE
+    u_lobe, u_fresnel = draw2(sampler, seed, pixel, smp, dim + DIM_PATH_LOBE)
+    u1, u2 = draw2(sampler, seed, pixel, smp, dim + DIM_PATH_DIRECTION)
+    wi, wgt, pdf, delta, eta2 = sample(materials, m, d, n, ng, entering, u_lobe, u_fresnel,
+                                       u1, u2)
+    nb = (beta[0] * wgt[0], beta[1] * wgt[1], beta[2] * wgt[2])
+    ne = eta_scale * eta2
+    top = max(nb[0], max(nb[1], nb[2]))
+    live = top > 0.0
+    if live and bounce >= roulette_depth:
+        q = min(top * ne, ROULETTE_CAP)
+        if draw(sampler, seed, pixel, smp, dim + DIM_PATH_ROULETTE) >= q:
+            live = False
+        else:
+            nb = scale(nb, 1.0 / q)
+    side = offset if dot(ng, wi) > 0.0 else -offset
+    return add(p, scale(ng, side)), wi, nb, ne, pdf, delta, live
+
+
 @numba.njit(**_KERNEL)
 def scatter(a, b, idx, obj, pos, normal, geo_normal, dirs, offset, materials, beta,
             eta_scale, sample_id, pixels, spp, seed, sampler, bounce, roulette_depth, o_orig,
             o_dir, o_beta, o_eta, o_pdf, o_delta, alive):
-    """The BSDF-sampled continuation of hit rays idx[i], i in a..b, written at i: origin
-    (offset to the side wi leaves by), direction, throughput, eta scale, pdf and delta
-    flag; alive[i] False where the path ends (absorbed, or lost at Russian roulette,
-    played from bounce `roulette_depth` on with survival min(max beta * eta scale,
-    ROULETTE_CAP), as Mitsuba 3 does)."""
+    """The continuation (`scatter_one`) of hit rays idx[i], i in a..b, written at i:
+    origin, direction, throughput, eta scale, pdf, delta flag and alive."""
     for i in range(a, b):
         r = idx[i]
-        m = obj[r]
-        d = load3(dirs, r, 0)
-        g = load3(geo_normal, r, 0)
-        entering = dot(g, d) < 0.0
-        n = face_forward(load3(normal, r, 0), d)
-        ng = face_forward(g, d)
-        pixel = pixels[sample_id[r] // spp]
-        smp = sample_id[r] % spp
-        dim = bounce * DIM_STRIDE
-        u_lobe, u_fresnel = draw2(sampler, seed, pixel, smp, dim + DIM_PATH_LOBE)
-        u1, u2 = draw2(sampler, seed, pixel, smp, dim + DIM_PATH_DIRECTION)
-        wi, wgt, pdf, delta, eta2 = sample(materials, m, d, n, ng, entering, u_lobe,
-                                           u_fresnel, u1, u2)
-        nb = (beta[r, 0] * wgt[0], beta[r, 1] * wgt[1], beta[r, 2] * wgt[2])
-        ne = eta_scale[r] * eta2
-        top = max(nb[0], max(nb[1], nb[2]))
-        live = top > 0.0
-        if live and bounce >= roulette_depth:
-            q = min(top * ne, ROULETTE_CAP)
-            if draw(sampler, seed, pixel, smp, dim + DIM_PATH_ROULETTE) >= q:
-                live = False
-            else:
-                nb = scale(nb, 1.0 / q)
+        no, wi, nb, ne, pdf, delta, live = scatter_one(
+            obj[r], load3(pos, r, 0), load3(normal, r, 0), load3(geo_normal, r, 0),
+            load3(dirs, r, 0), offset[r], materials, load3(beta, r, 0), eta_scale[r],
+            pixels[sample_id[r] // spp], sample_id[r] % spp, seed, sampler, bounce,
+            roulette_depth)
         alive[i] = live
-        side = offset[r] if dot(ng, wi) > 0.0 else -offset[r]
-        store3(o_orig, i, 0, add(load3(pos, r, 0), scale(ng, side)))
+        store3(o_orig, i, 0, no)
         store3(o_dir, i, 0, wi)
         store3(o_beta, i, 0, nb)
         o_eta[i] = ne
@@ -479,13 +516,20 @@ def compact(alive, idx, sample_id, live_id, orig, dirs, beta, eta, pdf, delta):
     return k
 
 
+@numba.njit(cache=True, inline="always")
+def first_aov(materials, m, normal, d, beta):
+    """(albedo, normal) AOVs of a vertex with a non-delta lobe (what a denoiser is guided
+    by: through mirrors and glass, the surface seen in them): beta * MAT_COLOR (the
+    specular chain's throughput tints it) and the shading normal facing the ray."""
+    return (beta[0] * materials[m, MAT_COLOR], beta[1] * materials[m, MAT_COLOR + 1],
+            beta[2] * materials[m, MAT_COLOR + 2]), face_forward(normal, d)
+
+
 @numba.njit(**_KERNEL)
 def record_aovs(a, b, idx, obj, normal, dirs, materials, beta, sample_id, found, albedo,
                 normal_out):
-    """Albedo and normal AOVs of the first vertex with a non-delta lobe on each path (what
-    a denoiser is guided by: through mirrors and glass, the surface seen in them): for
-    hits idx[i], i in a..b, whose sample has none yet, albedo = beta * MAT_COLOR (the
-    specular chain's throughput tints it) and the shading normal facing the ray."""
+    """Albedo and normal AOVs (`first_aov`) of the first vertex with a non-delta lobe on
+    each path: for hits idx[i], i in a..b, whose sample has none yet."""
     for i in range(a, b):
         r = idx[i]
         s = sample_id[r]
@@ -493,7 +537,7 @@ def record_aovs(a, b, idx, obj, normal, dirs, materials, beta, sample_id, found,
         if found[s] or not nondelta(materials, m):
             continue
         found[s] = True
-        n = face_forward(load3(normal, r, 0), load3(dirs, r, 0))
-        for c in range(3):
-            albedo[s, c] = beta[r, c] * materials[m, MAT_COLOR + c]
-            normal_out[s, c] = n[c]
+        alb, n = first_aov(materials, m, load3(normal, r, 0), load3(dirs, r, 0),
+                           load3(beta, r, 0))
+        store3(albedo, s, 0, alb)
+        store3(normal_out, s, 0, n)
