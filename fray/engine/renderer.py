@@ -93,6 +93,10 @@ def render_band(band: Band, integrator, width, height, grid=0, sampler=INDEPENDE
     else:
         band.each(camera_rays, n, right, up, fwd, tan_half, width, height, band.pixels,
                   band.spp, band.seed, dirs, sampler)
+    own = getattr(integrator, "with_hits", None)  # an integrator that traces them itself
+    done = own(band, origins, dirs) if own is not None else None
+    if done is not None:
+        return done
     first = closest_hit(band.built, origins, dirs, np.inf, band.stats)
     return integrator(band, origins, dirs, first), first
 

@@ -106,3 +106,20 @@ def test_which_scenes_take_the_fused_route(monkeypatch):
     assert fused.eligible(built)
     for change in ({"implicits": [object()]}, {"texturing": object()}):
         assert not fused.eligible(SimpleNamespace(**{**vars(built), **change}))
+
+
+@pytest.mark.parametrize("case", ["point", "emissive", "sphere_light"])
+def test_furnaces_through_the_fused_route(case, monkeypatch):
+    """`test_path`'s furnaces (a 65k-triangle sphere mesh, past MAX_TRIANGLES) with the
+    route forced onto it: the same closed-form answers within 0.005."""
+    from test_path import _furnace, _mean
+
+    monkeypatch.setattr(fused, "MAX_TRIANGLES", 10**6)
+    r = 0.2
+    scene, want = {
+        "point": (_furnace([fray.point_light((0, 0, 0), intensity=np.pi)]), 1.0),
+        "emissive": (_furnace(emission=(0.5, 0.5, 0.5)), 1.0),
+        "sphere_light": (_furnace([fray.sphere_light((0, 0, 0), r, intensity=np.pi)]),
+                         0.5 / (1 - 0.5 * (1 - r * r)))}[case]
+    assert fused.eligible(build(scene))
+    assert abs(_mean(scene).mean() - want) < 0.005

@@ -4,8 +4,10 @@ An integrator is a function ``radiance(band, origins, dirs, first) -> (n, 3) arr
 the band (`engine.band.Band`: built scene, pixels, spp, seed, statistics, and the
 accelerator's threads), its n camera rays and their closest hits (`tracer.Hits`), which
 the driver traces once for the first-hit AOVs. It returns each sample's radiance; the
-driver averages samples into pixels. A new integrator is a module here and an entry in
-`INTEGRATORS`.
+driver averages samples into pixels. An integrator function may carry a `with_hits(band,
+origins, dirs)` attribute, which the driver calls first: (radiance, `Hits`) where it
+traces the camera rays itself (the path integrator's fused route), None where it does
+not. A new integrator is a module here and an entry in `INTEGRATORS`.
 """
 
 from __future__ import annotations

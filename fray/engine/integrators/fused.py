@@ -10,11 +10,12 @@ and meshes of at most MAX_TRIANGLES triangles in all, which go into one numba BV
 the exact shapes as `quadric_layout.TRIANGLE` rows (float64, Moller-Trumbore); on
 bigger meshes Embree's tree wins. Everything else takes the wavefront.
 
-The camera rays' closest hits are the driver's (Embree for meshes), as the wavefront's;
-from the first bounce on, a triangle's hit is the numba BVH's, so with meshes the image
-differs from the wavefront's in its last bits (same estimator, same samples: equal in
-expectation); with exact shapes only, the trace is the same tree's and the image is the
-wavefront's to the bit.
+The kernel traces the camera rays too (`path.radiance_and_hits`, which the driver asks
+first), so a render makes no NumPy pass per bounce at all. A triangle's hit is the
+numba BVH's, so with meshes the image differs from the wavefront's (Embree's hits) in
+its last bits (same estimator, same samples: equal in expectation); with exact shapes
+only the trace is the same tree's and the image, AOVs included, the wavefront's to the
+bit.
 """
 
 from __future__ import annotations
@@ -101,8 +102,11 @@ def _tables(built) -> _Tables:
 
 
 def radiance(band, origins, dirs, first, shared):
-    """Radiance (n, 3) of the band's n camera rays, as `path.radiance`: `shared` is its
-    light and sky set-up (`path._Shared`); the AOVs go to the arrays it put in band.aovs."""
+    """(radiance (n, 3), camera hits) of the band's n camera rays, as `path.radiance`:
+    `first` their closest hits (`tracer.Hits`), or None to trace them here too (the
+    hits returned, for the driver's first-hit AOVs); `shared` is the light and sky
+    set-up (`path._Shared`); the AOVs go to the arrays it put in band.aovs."""
+    from ..tracer import Hits
     from .fused_kernels import path_kernel  # its kernels load on a fused render only
 
     built, scene = band.built, band.scene
@@ -111,16 +115,20 @@ def radiance(band, origins, dirs, first, shared):
     rad = np.empty((n, 3))
     origins = np.ascontiguousarray(origins)
     dirs = np.ascontiguousarray(dirs)
+    camera = first is None
+    if camera:
+        first = Hits(np.empty(n), np.empty(n, np.int32), np.empty((n, 3)), np.empty((n, 3)),
+                     np.empty((n, 3)), np.zeros((n, 2)), np.empty(n))
     hits = [np.ascontiguousarray(x) for x in (first.t, first.obj, first.position,
                                               first.normal, first.geo_normal, first.offset)]
     s = shared
 
     def work(a, b):
-        path_kernel(a, b, origins, dirs, *hits, tb.nodes, tb.prims, tb.inv, tb.n_bvh,
+        path_kernel(a, b, origins, dirs, camera, *hits, tb.nodes, tb.prims, tb.inv, tb.n_bvh,
                     tb.obj_of, tb.tri_of, tb.vertex_normals, *tb.bvh.stacks(),
                     _QUADRIC_OFFSET, float(built.scale), s.materials, s.lights,
                     s.area_lights, s.emitter_of, s.tris, s.env, s.env_light, s.cdf, s.pick,
                     s.nee, s.horizon, s.zenith, band.pixels, band.spp, band.seed,
                     s.sampler, scene.max_depth, s.roulette_depth, rad, s.albedo, s.normal)
     band.each(work, n)
-    return rad
+    return rad, first

@@ -18,7 +18,7 @@ from ..bvh_kernels import trace_ray
 from ..kernels import sky
 from ..quadric_kernels import prim_normal, triangle_uv
 from ..quadric_layout import KIND, TRIANGLE
-from ..vecmath import load3, normalize_or
+from ..vecmath import load3, normalize_or, store3
 from .bsdf_kernels import nondelta
 from .path_kernels import direct, emission, environment, first_aov, nearest_light, scatter_one
 
@@ -57,14 +57,16 @@ def closest(o, d, nodes, prims, inv, n_bvh, obj_of, tri_of, vertex_normals, stac
 
 
 @numba.njit(cache=True, nogil=True, _nrt=False)
-def path_kernel(a, b, origins, dirs, f_t, f_obj, f_pos, f_normal, f_geo, f_offset, nodes,
+def path_kernel(a, b, origins, dirs, camera, f_t, f_obj, f_pos, f_normal, f_geo, f_offset, nodes,
                 prims, inv, n_bvh, obj_of, tri_of, vertex_normals, stack_node, stack_t,
                 offset_scale, scale, materials, lights, area_lights, emitter_of, tris, env,
                 env_light, cdf, pick, nee, horizon, zenith, pixels, spp, seed, sampler,
                 max_depth, roulette_depth, radiance, albedo, normal_out):
     """Radiance of samples a..b, whose camera rays (origins, dirs) have the closest hits
-    f_* (the driver's), into radiance[i]; the albedo and normal of each path's first
-    non-delta vertex into albedo / normal_out (left as they are where it has none).
+    f_* (t, object, position, shading and geometric normal, offset): the driver's, or
+    with `camera` traced here and written there; into radiance[i]; the albedo and
+    normal of each path's first non-delta vertex into albedo / normal_out (left as they
+    are where it has none).
     Without `nee` (no light emits) there is no next-event estimation; without a map
     (env_light < 0) a ray that leaves the scene sees the sky (horizon, zenith). Stacks
     as `bvh_kernels.closest_kernel`'s: the caller's, one pair per call. No reference
@@ -74,8 +76,17 @@ def path_kernel(a, b, origins, dirs, f_t, f_obj, f_pos, f_normal, f_geo, f_offse
         smp = i % spp
         o = load3(origins, i, 0)
         d = load3(dirs, i, 0)
-        t, m, p = f_t[i], f_obj[i], load3(f_pos, i, 0)
-        ns, ng, off = load3(f_normal, i, 0), load3(f_geo, i, 0), f_offset[i]
+        if camera:
+            t, m, p, ns, ng, off = closest(o, d, nodes, prims, inv, n_bvh, obj_of, tri_of,
+                                           vertex_normals, stack_node, stack_t, offset_scale,
+                                           scale)
+            f_t[i], f_obj[i], f_offset[i] = t, m, off
+            store3(f_pos, i, 0, p)
+            store3(f_normal, i, 0, ns)
+            store3(f_geo, i, 0, ng)
+        else:
+            t, m, p = f_t[i], f_obj[i], load3(f_pos, i, 0)
+            ns, ng, off = load3(f_normal, i, 0), load3(f_geo, i, 0), f_offset[i]
         beta = (1.0, 1.0, 1.0)
         eta = 1.0
         prev_pdf = 0.0

@@ -53,7 +53,7 @@ from .path_kernels import (
     scatter,
 )
 
-__all__ = ["radiance", "light_table", "light_power", "ROULETTE_DEPTH"]
+__all__ = ["radiance", "radiance_and_hits", "light_table", "light_power", "ROULETTE_DEPTH"]
 
 ROULETTE_DEPTH = 3  # bounces 0, 1, 2 (0: the camera ray's hit) are never rouletted
 
@@ -159,8 +159,19 @@ def radiance(band, origins, dirs, first):
     numba BVH traces alone take the fused route (`fused`), the others the wavefront."""
     shared = _Shared(band, len(dirs))
     if fused.eligible(band.built):
-        return fused.radiance(band, origins, dirs, first, shared)
+        return fused.radiance(band, origins, dirs, first, shared)[0]
     return _wavefront(band, origins, dirs, first, shared)
+
+
+def radiance_and_hits(band, origins, dirs):
+    """(radiance, closest hits) of the camera rays where the fused route traces them
+    itself, None where the driver must (`renderer.render_band` asks this first)."""
+    if not fused.eligible(band.built):
+        return None
+    return fused.radiance(band, origins, dirs, None, _Shared(band, len(dirs)))
+
+
+radiance.with_hits = radiance_and_hits
 
 
 def _wavefront(band, origins, dirs, first, shared):
