@@ -284,9 +284,11 @@ def trace(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh,
 @njit(**_NO_NRT)
 def trace_ray(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh, stack_node, stack_t,
               any_hit):  # pragma: no cover
-    """`trace` compiled as a function of its own (one per literal any_hit), which both
-    kernels below and the path integrator's fused kernel call: inlined, each caller
-    compiled the traversal and its intersectors again (~20 s of CPU per copy, cold)."""
+    """`trace` compiled as a function of its own, for the path integrator's fused kernel:
+    inlined at its closest and its shadow query, the traversal and its intersectors
+    were compiled twice more (~23 s of CPU each, cold). It passes any_hit as a runtime
+    bool, so one copy serves both. The kernels below inline `trace`: the call costs
+    them 6-11 % per ray (measured)."""
     return trace(ox, oy, oz, dx, dy, dz, tmax, nodes, prims, inv, n_bvh, stack_node, stack_t,
                  any_hit)
 
@@ -300,8 +302,8 @@ def closest_kernel(a, b, origins, dirs, tmax, nodes, prims, inv, order, n_bvh,
     for r in range(a, b):
         ox, oy, oz = origins[r, 0], origins[r, 1], origins[r, 2]
         dx, dy, dz = dirs[r, 0], dirs[r, 1], dirs[r, 2]
-        t, i, part = trace_ray(ox, oy, oz, dx, dy, dz, tmax[r], nodes, prims, inv,
-                               n_bvh, stack_node, stack_t, False)
+        t, i, part = trace(ox, oy, oz, dx, dy, dz, tmax[r], nodes, prims, inv,
+                           n_bvh, stack_node, stack_t, False)
         if i < 0:
             t_out[r] = np.inf
             prim_out[r] = -1
@@ -322,7 +324,7 @@ def occluded_kernel(a, b, origins, dirs, tmax, rows, nodes, prims, inv, n_bvh, s
     gather = rows.shape[0] > 0
     for r in range(a, b):
         k = rows[r] if gather else r
-        _, i, _ = trace_ray(origins[k, 0], origins[k, 1], origins[k, 2], dirs[k, 0],
-                            dirs[k, 1], dirs[k, 2], tmax[k], nodes, prims, inv, n_bvh,
-                            stack_node, stack_t, True)
+        _, i, _ = trace(origins[k, 0], origins[k, 1], origins[k, 2], dirs[k, 0], dirs[k, 1],
+                        dirs[k, 2], tmax[k], nodes, prims, inv, n_bvh,
+                        stack_node, stack_t, True)
         out[r] = i >= 0

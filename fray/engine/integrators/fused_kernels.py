@@ -27,15 +27,16 @@ __all__ = ["closest", "path_kernel"]
 
 @numba.njit(cache=True, inline="always")
 def closest(o, d, nodes, prims, inv, n_bvh, obj_of, tri_of, vertex_normals, stack_node,
-            stack_t, offset_scale, scale):
+            stack_t, offset_scale, scale, no):
     """(t, object, position, shading normal, geometric normal, spawn offset) of ray
     o + t d's closest hit; (inf, -1, ...) for a miss. A quadric's position is o + t d,
     its normals the exact one and its offset offset_scale (max |p| + scale), as
     `tracer.closest_hit` gives them; a triangle's shading normal interpolates its vertex
     normals (`tri_of[i]`: its row of `vertex_normals`, v0 v1 v2), falling back to the
-    face where they cancel, as `embree_kernels.surface_kernel` does."""
+    face where they cancel, as `embree_kernels.surface_kernel` does. `no` is False (the
+    any_hit flag of `bvh_kernels.trace_ray`, a runtime value: see `path_kernel`)."""
     t, i, part = trace_ray(o[0], o[1], o[2], d[0], d[1], d[2], np.inf, nodes, prims, inv,
-                           n_bvh, stack_node, stack_t, False)
+                           n_bvh, stack_node, stack_t, no)
     zero = (0.0, 0.0, 0.0)
     if i < 0:
         return np.inf, np.int32(-1), zero, zero, zero, 0.0  # int32: the driver's ids
@@ -71,6 +72,10 @@ def path_kernel(a, b, origins, dirs, camera, f_t, f_obj, f_pos, f_normal, f_geo,
     (env_light < 0) a ray that leaves the scene sees the sky (horizon, zenith). Stacks
     as `bvh_kernels.closest_kernel`'s: the caller's, one pair per call. No reference
     counting (`_nrt=False`): it allocates nothing, see `path_kernels`."""
+    # trace_ray's any_hit flags as runtime bools, not literals (a literal argument makes a
+    # nested call compile a specialization of its own): one compiled traversal for both
+    yes = b > a
+    no = not yes
     for i in range(a, b):
         pixel = pixels[i // spp]
         smp = i % spp
@@ -79,7 +84,7 @@ def path_kernel(a, b, origins, dirs, camera, f_t, f_obj, f_pos, f_normal, f_geo,
         if camera:
             t, m, p, ns, ng, off = closest(o, d, nodes, prims, inv, n_bvh, obj_of, tri_of,
                                            vertex_normals, stack_node, stack_t, offset_scale,
-                                           scale)
+                                           scale, no)
             f_t[i], f_obj[i], f_offset[i] = t, m, off
             store3(f_pos, i, 0, p)
             store3(f_normal, i, 0, ns)
@@ -97,7 +102,7 @@ def path_kernel(a, b, origins, dirs, camera, f_t, f_obj, f_pos, f_normal, f_geo,
             if depth > 0:
                 t, m, p, ns, ng, off = closest(o, d, nodes, prims, inv, n_bvh, obj_of, tri_of,
                                                vertex_normals, stack_node, stack_t,
-                                               offset_scale, scale)
+                                               offset_scale, scale, no)
             li, light_t = nearest_light(area_lights, o, d, t)
             le, w, emits = emission(li, light_t, m, t, o, d, ng, lights, pick, emitter_of,
                                     materials, prev_pdf, prev_delta)
@@ -132,7 +137,7 @@ def path_kernel(a, b, origins, dirs, camera, f_t, f_obj, f_pos, f_normal, f_geo,
                                          cdf, pick, pixel, smp, seed, sampler, depth, beta)
                 if st > 0.0:
                     _, k, _ = trace_ray(so[0], so[1], so[2], sd[0], sd[1], sd[2], st, nodes,
-                                        prims, inv, n_bvh, stack_node, stack_t, True)
+                                        prims, inv, n_bvh, stack_node, stack_t, yes)
                     if k < 0:
                         r0 += rgb[0]
                         r1 += rgb[1]
