@@ -13,9 +13,9 @@ to the share its enclosure suggests can be proven (`_shrink_share`), and the nex
 skipped piece keeps that length, so a ray closes in on a surface in fewer tries than
 by halving.  No step can jump over a surface the way a mis-tuned sphere tracer can.
 
-Rays run in chunks of CHUNK lanes so the tape interpreters share each
-instruction's decoding across many rays.  `_march_chunk` is the loop; one step of
-it, for all the chunk's active rays at once:
+Rays run in chunks of up to MAX_WIDTH lanes (`chunk_width`) so the tape interpreters
+share each instruction's decoding across many rays.  `_march_chunk` is the loop; one
+step of it, for all the chunk's active rays at once:
 
 1. `_piece_boxes`      boxes of the rays' next pieces, enclosed by the interval tape;
 2. `_triage`           pieces proven free are accepted (`_accept`), short undecided
@@ -69,6 +69,8 @@ GROUP = 16
 # camera rays: 0.4 / 0.5 / 0.6 / 0.7 / 1.0 -> 17.4 / 15.7 / 18.1 / 16.4 / 18.3 interval
 # evaluations per screw ray, against 24.1 halving)
 GUESS_SCALE = 0.5
+# at most this many lanes per chunk (`chunk_width`)
+MAX_WIDTH = 1024
 
 
 @_step
@@ -325,35 +327,35 @@ def _compact(res, s, nact, active):
 
 
 @_step
-def _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s, m):
-    """March rays s..s+m-1 (m <= CHUNK) to their first root, step by step; after
+def _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s, m, width):
+    """March rays s..s+m-1 (m <= width lanes) to their first root, step by step; after
     max_steps steps, the rays still marching give up (LIMIT).  Every evaluation of
     the field is here, on local arrays (see `_step`)."""
     code, consts, nregs, out, gcode, gconsts, gnregs, gouts = tapes
     status = res.status
-    lo = np.zeros((nregs, CHUNK))  # interval registers of the value tape
-    hi = np.zeros((nregs, CHUNK))
-    box_lo = np.empty((3, CHUNK))
-    box_hi = np.empty((3, CHUNK))
-    regs = np.zeros((nregs, CHUNK))  # point registers of the value tape
-    pts = np.empty((3, CHUNK))
-    glo = np.zeros((gnregs, CHUNK))  # interval registers of the gradient tape
-    ghi = np.zeros((gnregs, CHUNK))
-    mvf_lo = np.empty((3, CHUNK))
-    mvf_hi = np.empty((3, CHUNK))
-    f_start = np.empty(CHUNK)
+    lo = np.zeros((nregs, width))  # interval registers of the value tape
+    hi = np.zeros((nregs, width))
+    box_lo = np.empty((3, width))
+    box_hi = np.empty((3, width))
+    regs = np.zeros((nregs, width))  # point registers of the value tape
+    pts = np.empty((3, width))
+    glo = np.zeros((gnregs, width))  # interval registers of the gradient tape
+    ghi = np.zeros((gnregs, width))
+    mvf_lo = np.empty((3, width))
+    mvf_hi = np.empty((3, width))
+    f_start = np.empty(width)
     work = Work(box_lo, box_hi, lo[out], hi[out], pts, regs[out], f_start, mvf_lo, mvf_hi,
-                glo, ghi, np.zeros(CHUNK, dtype=np.bool_))
-    lanes = Lanes(np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK),
-                  np.zeros(CHUNK, dtype=np.int8), np.zeros(CHUNK, dtype=np.int8))
-    brackets = Brackets(np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK),
-                        np.empty(CHUNK, dtype=np.bool_), np.empty(CHUNK),
-                        np.zeros(CHUNK, dtype=np.int8))
-    active = np.empty(CHUNK, dtype=np.int64)
-    cand = np.empty(CHUNK, dtype=np.int64)
-    lists = Lists(active, np.empty(CHUNK, dtype=np.int64), np.empty(CHUNK, dtype=np.int64),
+                glo, ghi, np.zeros(width, dtype=np.bool_))
+    lanes = Lanes(np.empty(width), np.empty(width), np.empty(width), np.empty(width),
+                  np.zeros(width, dtype=np.int8), np.zeros(width, dtype=np.int8))
+    brackets = Brackets(np.empty(width), np.empty(width), np.empty(width), np.empty(width),
+                        np.empty(width, dtype=np.bool_), np.empty(width),
+                        np.zeros(width, dtype=np.int8))
+    active = np.empty(width, dtype=np.int64)
+    cand = np.empty(width, dtype=np.int64)
+    lists = Lists(active, np.empty(width, dtype=np.int64), np.empty(width, dtype=np.int64),
                   cand)
-    rest = np.empty(CHUNK, dtype=np.int64)  # active lanes left by the group test
+    rest = np.empty(width, dtype=np.int64)  # active lanes left by the group test
     rest_lists = Lists(rest, lists.mvf, lists.undecided, cand)
     nact = _start_chunk(rays, res, s, m, lanes, active)
     steps = 0
@@ -399,14 +401,29 @@ def _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s, m)
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _march(tapes, rays, res, use_mvf, guess, eps, refine, max_steps):
-    """`march` on the arrays, chunks of CHUNK rays in parallel."""
+def _march(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, width, nw):
+    """`march` on the arrays, in chunks of `width` rays, on nw threads (passed in:
+    `numba.get_num_threads` in a kernel stops it from being cached).  Thread w takes
+    chunks w, w + nw, w + 2 nw, ...: prange alone gives each thread one contiguous run
+    of chunks, and the costly rays (those that reach the surface) sit together in a
+    band, so one thread idled (field150's march: the slower thread had 1.26x half the
+    work; interleaved 1.02x)."""
     n = rays.origins.shape[0]
-    nchunks = (n + CHUNK - 1) // CHUNK
-    for ci in numba.prange(nchunks):
-        s = ci * CHUNK
-        _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s,
-                     min(CHUNK, n - s))
+    nchunks = (n + width - 1) // width
+    for w in numba.prange(nw):
+        for ci in range(w, nchunks, nw):
+            s = ci * width
+            _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s,
+                         min(width, n - s), width)
+
+
+def chunk_width(n, threads):
+    """Lanes per chunk for n rays: the interpreters' cost per instruction is shared by
+    the lanes still marching, and most lanes of a chunk finish long before its last
+    one, so wide chunks pay (replayed march calls of screw and field150, CPU: 256 lanes
+    0.94 of 128, 512 0.86, 1024 0.81, 2048 0.80); at least 4 chunks per thread, for
+    balance, and at least CHUNK lanes."""
+    return int(min(MAX_WIDTH, max(CHUNK, -(-n // (4 * threads)))))
 
 
 def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, max_steps,
@@ -416,16 +433,20 @@ def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, ma
     value_tape: F; grad_tape: its gradient, whose bound gives the mean-value form if
     `use_mvf` (only for continuous fields).  origins, dirs: (n, 3) contiguous; t0, t1:
     (n,); eps: pieces this short are tested for a sign change; refine: false-position
-    steps per bracket; max_steps: steps per chunk of CHUNK rays before the rays still
-    marching give up; guess: shrink undecided pieces by `_shrink_share` (False:
-    plain bisection, the reference path of the tests).  Returns t_hit (inf unless
+    steps per bracket; max_steps: steps before a ray still marching gives up (each
+    active ray of a chunk takes one step per round, so this counts per ray); guess:
+    shrink undecided pieces by `_shrink_share` (False: plain bisection, the reference
+    path of the tests).  Returns t_hit (inf unless
     hit), status (HIT/MISS/LIMIT) and flags (FLAG_NAN where the field was undefined
     somewhere on the ray).
     """
     n = len(origins)
+    nw = numba.get_num_threads()
+    width = chunk_width(n, nw)
     res = Results(np.empty(n), np.empty(n, dtype=np.int8), np.empty(n, dtype=np.int8))
     tapes = Tapes(value_tape.code, value_tape.consts, value_tape.nregs,
                   int(value_tape.outs[0]), grad_tape.code, grad_tape.consts, grad_tape.nregs,
                   grad_tape.outs)
-    _march(tapes, Rays(origins, dirs, t0, t1), res, use_mvf, guess, eps, refine, max_steps)
+    _march(tapes, Rays(origins, dirs, t0, t1), res, use_mvf, guess, eps, refine, max_steps,
+           width, nw)
     return res

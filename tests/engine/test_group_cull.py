@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from test_fast_path import fast_and_plain, random_field
 
+from fray.engine import implicit_kernels as k
 from fray.engine.implicit import ImplicitSurface
 from fray.engine.implicit_kernels import march
 from fray.expr import trace_scalar
@@ -59,3 +60,23 @@ def test_rays_from_inside_the_box_agree_with_plain_intervals(seed):
     hit = np.isfinite(t_fast)
     assert hit.sum() > 10
     assert np.all(np.abs(t_fast[hit] - t_plain[hit]) <= fast.eps)
+
+
+def test_chunk_width_and_threads_do_not_change_a_hit():
+    """Chunks of any width, dealt to any number of threads, give every ray the same hit,
+    bit for bit (a ray's march depends only on its own pieces)."""
+    rng = np.random.default_rng(5)
+    surf = ImplicitSurface(trace_scalar(random_field(rng)), [-1.5] * 3, [1.5] * 3)
+    o, d = camera_rays(rng, 2500)
+    t0, t1 = np.full(len(o), 1.0), np.full(len(o), 5.0)
+    vt, gt = surf.value_tape, surf.grad_tape
+    tapes = k.Tapes(vt.code, vt.consts, vt.nregs, int(vt.outs[0]), gt.code, gt.consts,
+                    gt.nregs, gt.outs)
+    ref = march(vt, gt, True, o, d, t0, t1, surf.eps, surf.REFINE, surf.MAX_STEPS)
+    assert 0 < np.count_nonzero(ref.t_hit < np.inf) < len(o)
+    for width, threads in ((k.CHUNK, 1), (1024, 3), (300, 2)):
+        res = k.Results(np.empty(len(o)), np.empty(len(o), np.int8), np.empty(len(o), np.int8))
+        k._march(tapes, k.Rays(o, d, t0, t1), res, True, True, surf.eps, surf.REFINE,
+                 surf.MAX_STEPS, width, threads)
+        assert np.array_equal(res.t_hit, ref.t_hit)
+        assert np.array_equal(res.status, ref.status)
