@@ -46,6 +46,11 @@ class ImplicitSurface:
     MAX_STEPS = 4096
     REFINE = 4  # Illinois steps: the root to ~1e-9 of a bracket of length eps
     GUESS_STEPS = True  # undecided pieces shrink by a guess from their enclosure, not half
+    # rays that start inside the box (secondary rays leave a surface) take a first piece
+    # of at most this many eps, not 1/16 of their span: from a surface such a piece is
+    # undecided and only shrinks back (replayed field150 march calls: 0.85 of the CPU;
+    # screw 1.01; 8 / 16 / 64 eps: 0.88 / 0.86 / 0.89, screw 1.05 / 1.04 / 0.97)
+    FIRST_PIECE = 32.0
 
     def __init__(self, expr, lo, hi, name="implicit"):
         self.name = name
@@ -90,8 +95,10 @@ class ImplicitSurface:
         # (camera rays) reach the surface head on, where it costs more than it saves
         # (render CPU, 640x480: screw -13%, blend -17%, field150 -24% without it there)
         starts_inside = t0[sel] <= tmin[sel]
-        for use_mvf, part in ((True, sel[starts_inside | any_hit]),
-                              (False, sel[~starts_inside & (not any_hit)])):
+        for use_mvf, first, part in (
+                (True, self.FIRST_PIECE * self.eps, sel[starts_inside]),
+                (True, np.inf, sel[~starts_inside & any_hit]),
+                (False, np.inf, sel[~starts_inside & (not any_hit)])):
             if len(part) == 0:
                 continue
             th, status, flags = march(self.value_tape, self.grad_tape,
@@ -101,7 +108,7 @@ class ImplicitSurface:
                                       np.ascontiguousarray(t0[part]),
                                       np.ascontiguousarray(t1[part]),
                                       self.eps, 0 if any_hit else self.REFINE, self.MAX_STEPS,
-                                      self.GUESS_STEPS)
+                                      self.GUESS_STEPS, first)
             t_hit[part] = th
             if stats is not None:
                 stats.add(self.name, len(part),

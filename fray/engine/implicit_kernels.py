@@ -74,10 +74,11 @@ MAX_WIDTH = 1024
 
 
 @_step
-def _start_chunk(rays, res, s, m, lanes, active):
+def _start_chunk(rays, res, s, m, first, lanes, active):
     """Lanes 0..m-1 take rays s..s+m-1.  A ray with t1 > t0 starts at t0 with a first
-    piece of 1/16 of its span, trying the mean-value form below MVF_FRACTION of it;
-    an empty segment is a miss.  Returns the number of active lanes."""
+    piece of 1/16 of its span but at most `first`, trying the mean-value form below
+    MVF_FRACTION of it; an empty segment is a miss.  Returns the number of active
+    lanes."""
     t0, t1 = rays.t0, rays.t1
     t_hit, status, flags = res
     t, h, mvf_len = lanes.t, lanes.h, lanes.mvf_len
@@ -89,7 +90,7 @@ def _start_chunk(rays, res, s, m, lanes, active):
         if t1[g] > t0[g]:
             status[g] = STATUS_ACTIVE
             t[r] = t0[g]
-            h[r] = (t1[g] - t0[g]) * 0.0625
+            h[r] = min((t1[g] - t0[g]) * 0.0625, first)
             mvf_len[r] = (t1[g] - t0[g]) * MVF_FRACTION
             active[nact] = r
             nact += 1
@@ -327,7 +328,8 @@ def _compact(res, s, nact, active):
 
 
 @_step
-def _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s, m, width):
+def _march_chunk(tapes, rays, res, use_mvf, guess, eps, first, refine, max_steps, s, m,
+                 width):
     """March rays s..s+m-1 (m <= width lanes) to their first root, step by step; after
     max_steps steps, the rays still marching give up (LIMIT).  Every evaluation of
     the field is here, on local arrays (see `_step`)."""
@@ -357,7 +359,7 @@ def _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s, m,
                   cand)
     rest = np.empty(width, dtype=np.int64)  # active lanes left by the group test
     rest_lists = Lists(rest, lists.mvf, lists.undecided, cand)
-    nact = _start_chunk(rays, res, s, m, lanes, active)
+    nact = _start_chunk(rays, res, s, m, first, lanes, active)
     steps = 0
     while nact > 0:
         steps += 1
@@ -401,7 +403,7 @@ def _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s, m,
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _march(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, width, nw):
+def _march(tapes, rays, res, use_mvf, guess, eps, first, refine, max_steps, width, nw):
     """`march` on the arrays, in chunks of `width` rays, on nw threads (passed in:
     `numba.get_num_threads` in a kernel stops it from being cached).  Thread w takes
     chunks w, w + nw, w + 2 nw, ...: prange alone gives each thread one contiguous run
@@ -413,7 +415,7 @@ def _march(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, width, nw):
     for w in numba.prange(nw):
         for ci in range(w, nchunks, nw):
             s = ci * width
-            _march_chunk(tapes, rays, res, use_mvf, guess, eps, refine, max_steps, s,
+            _march_chunk(tapes, rays, res, use_mvf, guess, eps, first, refine, max_steps, s,
                          min(width, n - s), width)
 
 
@@ -427,7 +429,7 @@ def chunk_width(n, threads):
 
 
 def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, max_steps,
-          guess=True):
+          guess=True, first=np.inf):
     """Find the first root of the field along each ray inside [t0, t1].
 
     value_tape: F; grad_tape: its gradient, whose bound gives the mean-value form if
@@ -436,7 +438,8 @@ def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, ma
     steps per bracket; max_steps: steps before a ray still marching gives up (each
     active ray of a chunk takes one step per round, so this counts per ray); guess:
     shrink undecided pieces by `_shrink_share` (False: plain bisection, the reference
-    path of the tests).  Returns t_hit (inf unless
+    path of the tests); first: the first piece of a ray is at most this long (rays
+    that start on a surface: a long first piece there only shrinks back).  Returns t_hit (inf unless
     hit), status (HIT/MISS/LIMIT) and flags (FLAG_NAN where the field was undefined
     somewhere on the ray).
     """
@@ -447,6 +450,6 @@ def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, ma
     tapes = Tapes(value_tape.code, value_tape.consts, value_tape.nregs,
                   int(value_tape.outs[0]), grad_tape.code, grad_tape.consts, grad_tape.nregs,
                   grad_tape.outs)
-    _march(tapes, Rays(origins, dirs, t0, t1), res, use_mvf, guess, eps, refine, max_steps,
-           width, nw)
+    _march(tapes, Rays(origins, dirs, t0, t1), res, use_mvf, guess, eps, first, refine,
+           max_steps, width, nw)
     return res

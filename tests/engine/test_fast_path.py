@@ -1,7 +1,8 @@
 """The marcher's fast path (mean-value steps, pieces shrunk by the enclosure's guess,
-4 Illinois steps, any-hit shadow queries) against the plain interval path (interval
-bisection only, 40 refinement steps) on random fields and rays: the same hits and
-misses, the same depth to the root tolerance."""
+short first pieces from inside the box, 4 Illinois steps, any-hit shadow queries)
+against the plain interval path (interval bisection only, 40 refinement steps) on
+random fields and rays: the same hits and misses, the same depth to the root
+tolerance."""
 
 import numpy as np
 from hypothesis import HealthCheck, given, settings
@@ -30,14 +31,15 @@ def random_field(rng):
 
 def fast_and_plain(rng):
     """The same random field as the tracer builds it, and as plain interval bisection
-    (no mean-value form, halving, 40 refinement steps): the independent path to compare
-    with."""
+    (no mean-value form, halving, first pieces of 1/16 of the span, 40 refinement
+    steps): the independent path to compare with."""
     expr = trace_scalar(random_field(rng))
     fast = ImplicitSurface(expr, [-1.5] * 3, [1.5] * 3)
     plain = ImplicitSurface(expr, [-1.5] * 3, [1.5] * 3)
     plain.continuous = False
     plain.REFINE = 40
     plain.GUESS_STEPS = False
+    plain.FIRST_PIECE = np.inf
     return fast, plain
 
 
