@@ -3,7 +3,9 @@
 An interval with NaN bounds means "undefined everywhere in the box"; a partly
 undefined operation widens its upper bound to +inf, since NaN counts as outside.
 Every row of `ops.TABLE` needs a branch in `_interval_op` (the common ops also
-have a fast path in `run_intervals`).
+have a fast path in `run_intervals`: an inline loop over the op's helper, which costs
+~20 ns less per instruction than the same loop through `_op_lanes`: the marcher's calls
+often have few lanes, where that set-up is most of an instruction's cost).
 """
 
 import math
@@ -65,6 +67,51 @@ def _imul(al, ah, bl, bh):
     if p1 != p1 or p2 != p2 or p3 != p3 or p4 != p4:  # 0 * inf
         return -INF, INF
     return min(min(p1, p2), min(p3, p4)), max(max(p1, p2), max(p3, p4))
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _iadd(al, ah, bl, bh):
+    rl = al + bl
+    rh = ah + bh
+    if rl != rl:  # inf - inf: unbounded, unless an operand is undefined
+        rl = -INF if al == al and bl == bl else NAN
+    if rh != rh:
+        rh = INF if ah == ah and bh == bh else NAN
+    return rl, rh
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _isub(al, ah, bl, bh):
+    rl = al - bh
+    rh = ah - bl
+    if rl != rl:
+        rl = -INF if al == al and bh == bh else NAN
+    if rh != rh:
+        rh = INF if ah == ah and bl == bl else NAN
+    return rl, rh
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _iminmax(al, ah, bl, bh, upper):
+    """fmax of the two intervals if `upper` (a constant at each call), else fmin."""
+    if al != al:  # NaN is ignored, as np.fmin / np.fmax do
+        return bl, bh
+    if bl != bl:
+        return al, ah
+    if upper:
+        return max(al, bl), max(ah, bh)
+    return min(al, bl), min(ah, bh)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _iabs(al, ah):
+    if al >= 0.0:
+        return al, ah
+    if ah <= 0.0:
+        return -ah, -al
+    if al != al:
+        return NAN, NAN
+    return 0.0, max(-al, ah)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -192,53 +239,24 @@ def _interval_op(op, ci, lo, hi, a, b, c, k):
             bl = lo[b, k]
             bh = hi[b, k]
             if op == ADD:
-                rl = al + bl
-                rh = ah + bh
-                if rl != rl:
-                    rl = -INF if al == al and bl == bl else NAN
-                if rh != rh:
-                    rh = INF if ah == ah and bh == bh else NAN
+                rl, rh = _iadd(al, ah, bl, bh)
             elif op == MUL:
                 rl, rh = _imul(al, ah, bl, bh)
             elif op == SUB:
-                rl = al - bh
-                rh = ah - bl
-                if rl != rl:
-                    rl = -INF if al == al and bh == bh else NAN
-                if rh != rh:
-                    rh = INF if ah == ah and bl == bl else NAN
+                rl, rh = _isub(al, ah, bl, bh)
             elif op == POWI:
                 rl, rh = _ipowi(al, ah, int(ci))
             elif op == MIN:
-                if al != al:
-                    rl, rh = bl, bh
-                elif bl != bl:
-                    rl, rh = al, ah
-                else:
-                    rl = min(al, bl)
-                    rh = min(ah, bh)
+                rl, rh = _iminmax(al, ah, bl, bh, False)
             elif op == MAX:
-                if al != al:
-                    rl, rh = bl, bh
-                elif bl != bl:
-                    rl, rh = al, ah
-                else:
-                    rl = max(al, bl)
-                    rh = max(ah, bh)
+                rl, rh = _iminmax(al, ah, bl, bh, True)
             elif op == DIV:
                 rl, rh = _idiv(al, ah, bl, bh)
             elif op == NEG:
                 rl = -ah
                 rh = -al
             elif op == ABS:
-                if al >= 0.0:
-                    rl, rh = al, ah
-                elif ah <= 0.0:
-                    rl, rh = -ah, -al
-                elif al != al:
-                    rl, rh = NAN, NAN
-                else:
-                    rl, rh = 0.0, max(-al, ah)
+                rl, rh = _iabs(al, ah)
             elif op == SQRT:
                 if al != al or ah < 0.0:
                     rl, rh = NAN, NAN
@@ -371,15 +389,30 @@ def run_intervals(code, consts, lo, hi, inlo, inhi, n):
                 hi[d, k] = -lo[a, k]
                 lo[d, k] = rl
         elif op == ADD:  # the most common ops, each with its own loop
-            _op_lanes(ADD, consts[i], lo, hi, a, b, c, d, n)
+            for k in range(n):
+                rl, rh = _iadd(lo[a, k], hi[a, k], lo[b, k], hi[b, k])
+                lo[d, k] = rl
+                hi[d, k] = rh
         elif op == SUB:
-            _op_lanes(SUB, consts[i], lo, hi, a, b, c, d, n)
+            for k in range(n):
+                rl, rh = _isub(lo[a, k], hi[a, k], lo[b, k], hi[b, k])
+                lo[d, k] = rl
+                hi[d, k] = rh
         elif op == MAX:
-            _op_lanes(MAX, consts[i], lo, hi, a, b, c, d, n)
+            for k in range(n):
+                rl, rh = _iminmax(lo[a, k], hi[a, k], lo[b, k], hi[b, k], True)
+                lo[d, k] = rl
+                hi[d, k] = rh
         elif op == MIN:
-            _op_lanes(MIN, consts[i], lo, hi, a, b, c, d, n)
+            for k in range(n):
+                rl, rh = _iminmax(lo[a, k], hi[a, k], lo[b, k], hi[b, k], False)
+                lo[d, k] = rl
+                hi[d, k] = rh
         elif op == ABS:
-            _op_lanes(ABS, consts[i], lo, hi, a, b, c, d, n)
+            for k in range(n):
+                rl, rh = _iabs(lo[a, k], hi[a, k])
+                lo[d, k] = rl
+                hi[d, k] = rh
         elif op == SELECT:
             _op_lanes(SELECT, consts[i], lo, hi, a, b, c, d, n)
         else:
