@@ -34,19 +34,19 @@ FLAG_NAN = 1
 #            piece keeps h instead of doubling it (the surface is near)
 Lanes = namedtuple("Lanes", "t h t_end mvf_len side shrunk")
 
-# Per slot, rewritten by every step.
-#   box_lo, box_hi (3, CHUNK)       bounding box of slot j's piece
-#   f_lo, f_hi     (CHUNK,)         F's enclosure over box j (rows of the interval registers)
-#   pts            (3, CHUNK)       points handed to the point interpreter
-#   f_val          (CHUNK,)         F at pts[:, j] (a row of the point registers)
-#   f_start        (CHUNK,)         F at the start of candidate j's piece
-#   mvf_lo, mvf_hi (3, CHUNK)       boxes of the pieces under the mean-value test
-#   glo, ghi       (gnregs, CHUNK)  gradient tape's interval registers over those boxes
-#   freed          (CHUNK,)         the mean-value form proved slot q's piece free
+# Per slot, rewritten by every step (W: the chunk's width, `chunk_width`).
+#   box_lo, box_hi (3, W)           bounding box of slot j's piece
+#   f_lo, f_hi     (W,)             F's enclosure over box j (rows of the interval registers)
+#   pts            (3, W)           points handed to the point interpreter
+#   f_val          (W,)             F at pts[:, j] (a row of the point registers)
+#   f_start        (W,)             F at the start of candidate j's piece
+#   mvf_lo, mvf_hi (3, W)           boxes of the pieces under the mean-value test
+#   glo, ghi       (gnregs, W)      gradient tape's interval registers over those boxes
+#   freed          (W,)             the mean-value form proved slot q's piece free
 Work = namedtuple("Work", "box_lo box_hi f_lo f_hi pts f_val f_start mvf_lo mvf_hi glo ghi "
                           "freed")
 
-# Index lists, each a (CHUNK,) int64 array whose first n entries count.
+# Index lists, each a (W,) int64 array whose first n entries count.
 #   active     lanes still marching
 #   mvf        slots of `active` whose piece goes to the mean-value test
 #   undecided  slots of `active` whose piece may hold a surface
