@@ -75,7 +75,7 @@ class _Tables:
         self.bvh = acc.bvh
         self.nodes, self.prims, self.inv, self.n_bvh, order = acc.tables
         # int32 as the driver's hit ids, so that the per-ray steps `direct` and
-        # `scatter_one` see the wavefront's types: one compiled copy serves both routes
+        # `scatter_one` see the wavefront's types (one specialization each)
         self.obj_of = np.ascontiguousarray(objects[order], np.int32) if len(order) else \
             np.zeros(1, np.int32)
         if normals:

@@ -80,10 +80,11 @@ SHADOW_EPSILON = 1e-4
 # inlined calls (numba's pruning gives up on branchy code), which also made two threads
 # contend for those counts' cache lines.
 _KERNEL = dict(cache=True, nogil=True, _nrt=False)
-# The two big per-ray steps are functions of their own, not inlined: the wavefront's
-# kernel and the fused route's (`fused_kernels`) call one compiled copy, so a cold cache
-# compiles them once (inlined, the fused kernel took ~60 s of CPU to compile).
-_STEP = dict(cache=True, _nrt=False)
+# The two big per-ray steps (`direct`, `scatter_one`) are inlined into their callers:
+# the fused route's kernel spends ~6 % less CPU per sample than calling one shared
+# compiled copy (the call passes ~20 exploded arrays and hides the caller's constants),
+# the wavefront ~5 % less; the price is ~13 s more CPU to compile the kernels cold.
+_STEP = dict(cache=True, _nrt=False, inline="always")
 
 
 @numba.njit(cache=True, inline="always")
