@@ -50,10 +50,12 @@ from .implicit_state import (
     Lists,
     Rays,
     Results,
+    Scratch,
     Tapes,
     Work,
     _accept,
     _step,
+    new_scratch,
 )
 
 __all__ = ["march", "STATUS_HIT", "STATUS_MISS", "STATUS_LIMIT", "FLAG_NAN"]
@@ -81,12 +83,14 @@ def _start_chunk(rays, res, s, m, first, lanes, active):
     lanes."""
     t0, t1 = rays.t0, rays.t1
     t_hit, status, flags = res
-    t, h, mvf_len = lanes.t, lanes.h, lanes.mvf_len
+    t, h, mvf_len, side, shrunk = lanes.t, lanes.h, lanes.mvf_len, lanes.side, lanes.shrunk
     nact = 0
     for r in range(m):
         g = s + r
         t_hit[g] = np.inf
         flags[g] = 0
+        side[r] = 0  # no piece proven yet (the scratch holds the last chunk's state)
+        shrunk[r] = 0
         if t1[g] > t0[g]:
             status[g] = STATUS_ACTIVE
             t[r] = t0[g]
@@ -328,36 +332,33 @@ def _compact(res, s, nact, active):
 
 
 @_step
-def _march_chunk(tapes, rays, res, use_mvf, guess, eps, first, refine, max_steps, s, m,
-                 width):
-    """March rays s..s+m-1 (m <= width lanes) to their first root, step by step; after
-    max_steps steps, the rays still marching give up (LIMIT).  Every evaluation of
-    the field is here, on local arrays (see `_step`)."""
+def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, max_steps,
+                 s, m):
+    """March rays s..s+m-1 (m <= the scratch's width) to their first root, step by step;
+    after max_steps steps, the rays still marching give up (LIMIT).  Every evaluation
+    of the field is here, on views of one thread's scratch (see `implicit_state`)."""
     code, consts, nregs, out, gcode, gconsts, gnregs, gouts = tapes
     status = res.status
-    lo = np.zeros((nregs, width))  # interval registers of the value tape
-    hi = np.zeros((nregs, width))
-    box_lo = np.empty((3, width))
-    box_hi = np.empty((3, width))
-    regs = np.zeros((nregs, width))  # point registers of the value tape
-    pts = np.empty((3, width))
-    glo = np.zeros((gnregs, width))  # interval registers of the gradient tape
-    ghi = np.zeros((gnregs, width))
-    mvf_lo = np.empty((3, width))
-    mvf_hi = np.empty((3, width))
-    f_start = np.empty(width)
+    regs3, gregs, rows, index, small, bits = scratch
+    lo = regs3[0]  # interval registers of the value tape
+    hi = regs3[1]
+    regs = regs3[2]  # point registers of the value tape
+    glo = gregs[0]  # interval registers of the gradient tape
+    ghi = gregs[1]
+    box_lo = rows[0:3]
+    box_hi = rows[3:6]
+    pts = rows[6:9]
+    mvf_lo = rows[9:12]
+    mvf_hi = rows[12:15]
+    f_start = rows[15]
     work = Work(box_lo, box_hi, lo[out], hi[out], pts, regs[out], f_start, mvf_lo, mvf_hi,
-                glo, ghi, np.zeros(width, dtype=np.bool_))
-    lanes = Lanes(np.empty(width), np.empty(width), np.empty(width), np.empty(width),
-                  np.zeros(width, dtype=np.int8), np.zeros(width, dtype=np.int8))
-    brackets = Brackets(np.empty(width), np.empty(width), np.empty(width), np.empty(width),
-                        np.empty(width, dtype=np.bool_), np.empty(width),
-                        np.zeros(width, dtype=np.int8))
-    active = np.empty(width, dtype=np.int64)
-    cand = np.empty(width, dtype=np.int64)
-    lists = Lists(active, np.empty(width, dtype=np.int64), np.empty(width, dtype=np.int64),
-                  cand)
-    rest = np.empty(width, dtype=np.int64)  # active lanes left by the group test
+                glo, ghi, bits[0])
+    lanes = Lanes(rows[16], rows[17], rows[18], rows[19], small[0], small[1])
+    brackets = Brackets(rows[20], rows[21], rows[22], rows[23], bits[1], rows[24], small[2])
+    active = index[0]
+    cand = index[3]
+    lists = Lists(active, index[1], index[2], cand)
+    rest = index[4]  # active lanes left by the group test
     rest_lists = Lists(rest, lists.mvf, lists.undecided, cand)
     nact = _start_chunk(rays, res, s, m, first, lanes, active)
     steps = 0
@@ -403,20 +404,24 @@ def _march_chunk(tapes, rays, res, use_mvf, guess, eps, first, refine, max_steps
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _march(tapes, rays, res, use_mvf, guess, eps, first, refine, max_steps, width, nw):
-    """`march` on the arrays, in chunks of `width` rays, on nw threads (passed in:
-    `numba.get_num_threads` in a kernel stops it from being cached).  Thread w takes
+def _march(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, max_steps):
+    """`march` on the arrays, in chunks of the scratch's width, on as many threads as it
+    has blocks (`new_scratch`: `numba.get_num_threads` in a kernel stops it from being
+    cached).  Thread w takes
     chunks w, w + nw, w + 2 nw, ...: prange alone gives each thread one contiguous run
     of chunks, and the costly rays (those that reach the surface) sit together in a
     band, so one thread idled (field150's march: the slower thread had 1.26x half the
     work; interleaved 1.02x)."""
     n = rays.origins.shape[0]
+    nw, width = scratch.index.shape[0], scratch.index.shape[2]
     nchunks = (n + width - 1) // width
     for w in numba.prange(nw):
+        mine = Scratch(scratch.regs[w], scratch.gregs[w], scratch.rows[w], scratch.index[w],
+                       scratch.small[w], scratch.bits[w])
         for ci in range(w, nchunks, nw):
             s = ci * width
-            _march_chunk(tapes, rays, res, use_mvf, guess, eps, first, refine, max_steps, s,
-                         min(width, n - s), width)
+            _march_chunk(tapes, rays, res, mine, use_mvf, guess, eps, first, refine,
+                         max_steps, s, min(width, n - s))
 
 
 def chunk_width(n, threads):
@@ -445,11 +450,11 @@ def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, ma
     """
     n = len(origins)
     nw = numba.get_num_threads()
-    width = chunk_width(n, nw)
     res = Results(np.empty(n), np.empty(n, dtype=np.int8), np.empty(n, dtype=np.int8))
     tapes = Tapes(value_tape.code, value_tape.consts, value_tape.nregs,
                   int(value_tape.outs[0]), grad_tape.code, grad_tape.consts, grad_tape.nregs,
                   grad_tape.outs)
-    _march(tapes, Rays(origins, dirs, t0, t1), res, use_mvf, guess, eps, first, refine,
-           max_steps, width, nw)
+    scratch = new_scratch(value_tape.nregs, grad_tape.nregs, chunk_width(n, nw), nw)
+    _march(tapes, Rays(origins, dirs, t0, t1), res, scratch, use_mvf, guess, eps, first,
+           refine, max_steps)
     return res

@@ -10,9 +10,10 @@ The bracket and root steps (`implicit_roots`) and the enclosure steps
 from collections import namedtuple
 
 import numba
+import numpy as np
 
 __all__ = ["STATUS_ACTIVE", "STATUS_HIT", "STATUS_MISS", "STATUS_LIMIT", "FLAG_NAN", "Lanes",
-           "Work", "Lists", "Tapes", "Rays", "Results"]
+           "Work", "Lists", "Tapes", "Rays", "Results", "Scratch", "new_scratch", "ROWS"]
 
 STATUS_ACTIVE = 0
 STATUS_HIT = 1
@@ -63,13 +64,37 @@ Tapes = namedtuple("Tapes", "code consts nregs out gcode gconsts gnregs gouts")
 Rays = namedtuple("Rays", "origins dirs t0 t1")
 Results = namedtuple("Results", "t_hit status flags")
 
+# Every thread's state arrays, made by the caller (`new_scratch`), so that the kernels
+# allocate nothing and run without numba's reference counting (`_step`): one block per
+# thread w, sliced by `_march_chunk` (scratch[w] is W lanes wide).
+#   regs  (nw, 3, nregs, W)   value tape: interval registers lo, hi; point registers
+#   gregs (nw, 2, gnregs, W)  gradient tape: interval registers glo, ghi
+#   rows  (nw, ROWS, W)       box_lo 0:3, box_hi 3:6, pts 6:9, mvf_lo 9:12, mvf_hi 12:15,
+#                             f_start 15, Lanes t h t_end mvf_len 16:20,
+#                             Brackets ta tb fa fb t_try 20:25
+#   index (nw, 5, W) int64    Lists active mvf undecided cand, and rest (the group test's)
+#   small (nw, 3, W) int8     Lanes side shrunk, Brackets kept
+#   bits  (nw, 2, W) bool     Work freed, Brackets start_inside
+Scratch = namedtuple("Scratch", "regs gregs rows index small bits")
+ROWS = 25
+
+
+def new_scratch(nregs, gnregs, width, nw):
+    """Zeroed state arrays for nw threads marching chunks of `width` lanes."""
+    return Scratch(np.zeros((nw, 3, nregs, width)), np.zeros((nw, 2, gnregs, width)),
+                   np.zeros((nw, ROWS, width)), np.zeros((nw, 5, width), np.int64),
+                   np.zeros((nw, 3, width), np.int8), np.zeros((nw, 2, width), np.bool_))
+
+
 # All the marcher's functions are plain numba functions, which LLVM inlines.  The steps
 # take the state tuples, unpack them before their loops and call no tape interpreter:
 # those calls sit in `_march_chunk`, on its own local arrays.  Numba counts references
 # to arrays atomically, and could not drop the counts of arrays taken out of a tuple and
 # live across a call that may raise (an interpreter), nor of arrays handed to an
 # inline="always" function inside a loop: a split built either way was 15-20% slower.
-_step = numba.njit(cache=True, error_model="numpy")
+# They allocate nothing and compile without reference counting (`_nrt=False`, as the
+# BVH kernels do: docs/architecture.md, "per-sample cost", round 2).
+_step = numba.njit(cache=True, error_model="numpy", _nrt=False)
 
 
 @_step

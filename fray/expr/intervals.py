@@ -348,7 +348,9 @@ def _op_lanes(op, ci, lo, hi, a, b, c, d, n):
         hi[d, k] = rh
 
 
-@numba.njit(cache=True, error_model="numpy")
+# allocates nothing: no reference counting, which cost atomic increfs per instruction
+# (the marcher calls it from its `_nrt=False` kernels; docs/architecture.md, round 2)
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def run_intervals(code, consts, lo, hi, inlo, inhi, n):
     """Evaluate enclosures of the tape over `n` boxes `[inlo[:, k], inhi[:, k]]`."""
     for i in range(code.shape[0]):

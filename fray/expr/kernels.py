@@ -59,7 +59,9 @@ INF = np.inf
 NAN = np.nan
 
 
-@numba.njit(cache=True, error_model="numpy")
+# allocates nothing: no reference counting, which cost atomic increfs per instruction
+# (the marcher calls it from its `_nrt=False` kernels; docs/architecture.md, round 2)
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def run_points(code, consts, regs, inp, n):
     """Evaluate the tape on `n` points: inputs `inp[var, k]`, values left in `regs`."""
     for i in range(code.shape[0]):

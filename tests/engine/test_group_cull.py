@@ -76,7 +76,8 @@ def test_chunk_width_and_threads_do_not_change_a_hit():
     assert 0 < np.count_nonzero(ref.t_hit < np.inf) < len(o)
     for width, threads in ((k.CHUNK, 1), (1024, 3), (300, 2)):
         res = k.Results(np.empty(len(o)), np.empty(len(o), np.int8), np.empty(len(o), np.int8))
-        k._march(tapes, k.Rays(o, d, t0, t1), res, True, True, surf.eps, np.inf, surf.REFINE,
-                 surf.MAX_STEPS, width, threads)
+        scratch = k.new_scratch(vt.nregs, gt.nregs, width, threads)
+        k._march(tapes, k.Rays(o, d, t0, t1), res, scratch, True, True, surf.eps, np.inf,
+                 surf.REFINE, surf.MAX_STEPS)
         assert np.array_equal(res.t_hit, ref.t_hit)
         assert np.array_equal(res.status, ref.status)
