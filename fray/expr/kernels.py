@@ -177,46 +177,53 @@ def run_points(code, consts, regs, inp, n):
 # -- batch drivers (used for bounds, normals and tests; the tracer fuses its own) --------
 
 
+# The batch kernels take their registers from the caller, one block per thread (thread w
+# evaluates chunks w, w + nw, ...): a cached kernel that allocates makes its load import
+# numba's array modules (~17 ms of an implicit render's start-up, notes of startup5).
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _eval_points_batch(code, consts, nregs, outs, inp, out):
+def _eval_points_batch(code, consts, outs, inp, out, regs_all, buf_all):
     nvars = inp.shape[0]
     npts = inp.shape[1]
+    nw = regs_all.shape[0]
     nchunks = (npts + CHUNK - 1) // CHUNK
-    for ci in numba.prange(nchunks):
-        s = ci * CHUNK
-        n = min(CHUNK, npts - s)
-        regs = np.empty((nregs, CHUNK))
-        buf = np.empty((max(nvars, 1), CHUNK))
-        for v in range(nvars):
-            for k in range(n):
-                buf[v, k] = inp[v, s + k]
-        run_points(code, consts, regs, buf, n)
-        for j in range(outs.shape[0]):
-            for k in range(n):
-                out[j, s + k] = regs[outs[j], k]
+    for w in numba.prange(nw):
+        regs = regs_all[w]
+        buf = buf_all[w]
+        for ci in range(w, nchunks, nw):
+            s = ci * CHUNK
+            n = min(CHUNK, npts - s)
+            for v in range(nvars):
+                for k in range(n):
+                    buf[v, k] = inp[v, s + k]
+            run_points(code, consts, regs, buf, n)
+            for j in range(outs.shape[0]):
+                for k in range(n):
+                    out[j, s + k] = regs[outs[j], k]
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _eval_intervals_batch(code, consts, nregs, outs, inlo, inhi, outlo, outhi):
+def _eval_intervals_batch(code, consts, outs, inlo, inhi, outlo, outhi, regs_all, buf_all):
     nvars = inlo.shape[0]
     npts = inlo.shape[1]
+    nw = regs_all.shape[0]
     nchunks = (npts + CHUNK - 1) // CHUNK
-    for ci in numba.prange(nchunks):
-        s = ci * CHUNK
-        n = min(CHUNK, npts - s)
-        lo = np.zeros((nregs, CHUNK))
-        hi = np.zeros((nregs, CHUNK))
-        blo = np.empty((max(nvars, 1), CHUNK))
-        bhi = np.empty((max(nvars, 1), CHUNK))
-        for v in range(nvars):
-            for k in range(n):
-                blo[v, k] = inlo[v, s + k]
-                bhi[v, k] = inhi[v, s + k]
-        run_intervals(code, consts, lo, hi, blo, bhi, n)
-        for j in range(outs.shape[0]):
-            for k in range(n):
-                outlo[j, s + k] = lo[outs[j], k]
-                outhi[j, s + k] = hi[outs[j], k]
+    for w in numba.prange(nw):
+        lo = regs_all[w, 0]
+        hi = regs_all[w, 1]
+        blo = buf_all[w, 0]
+        bhi = buf_all[w, 1]
+        for ci in range(w, nchunks, nw):
+            s = ci * CHUNK
+            n = min(CHUNK, npts - s)
+            for v in range(nvars):
+                for k in range(n):
+                    blo[v, k] = inlo[v, s + k]
+                    bhi[v, k] = inhi[v, s + k]
+            run_intervals(code, consts, lo, hi, blo, bhi, n)
+            for j in range(outs.shape[0]):
+                for k in range(n):
+                    outlo[j, s + k] = lo[outs[j], k]
+                    outhi[j, s + k] = hi[outs[j], k]
 
 
 def _inputs(tape: Tape, values) -> np.ndarray:
@@ -228,11 +235,19 @@ def _inputs(tape: Tape, values) -> np.ndarray:
     return arr
 
 
+def _threads(npts):
+    """Register blocks for a batch of npts: one per thread, no more than chunks."""
+    return max(1, min(numba.get_num_threads(), -(-npts // CHUNK)))
+
+
 def eval_points(tape: Tape, values) -> np.ndarray:
     """Values of the tape's outputs at points: `values` is (nvars, n); returns (nouts, n)."""
     inp = _inputs(tape, values)
     out = np.empty((len(tape.outs), inp.shape[1]))
-    _eval_points_batch(tape.code, tape.consts, tape.nregs, tape.outs, inp, out)
+    nw = _threads(inp.shape[1])
+    _eval_points_batch(tape.code, tape.consts, tape.outs, inp, out,
+                       np.zeros((nw, tape.nregs, CHUNK)),
+                       np.zeros((nw, max(inp.shape[0], 1), CHUNK)))
     return out
 
 
@@ -241,5 +256,8 @@ def eval_intervals(tape: Tape, lo, hi):
     ilo, ihi = _inputs(tape, lo), _inputs(tape, hi)
     olo = np.empty((len(tape.outs), ilo.shape[1]))
     ohi = np.empty_like(olo)
-    _eval_intervals_batch(tape.code, tape.consts, tape.nregs, tape.outs, ilo, ihi, olo, ohi)
+    nw = _threads(ilo.shape[1])
+    _eval_intervals_batch(tape.code, tape.consts, tape.outs, ilo, ihi, olo, ohi,
+                          np.zeros((nw, 2, tape.nregs, CHUNK)),
+                          np.zeros((nw, 2, max(ilo.shape[0], 1), CHUNK)))
     return olo, ohi
