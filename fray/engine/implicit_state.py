@@ -88,12 +88,12 @@ def new_scratch(nregs, gnregs, width, nw):
 
 # All the marcher's functions are plain numba functions, which LLVM inlines.  The steps
 # take the state tuples, unpack them before their loops and call no tape interpreter:
-# those calls sit in `_march_chunk`, on its own local arrays.  Numba counts references
-# to arrays atomically, and could not drop the counts of arrays taken out of a tuple and
-# live across a call that may raise (an interpreter), nor of arrays handed to an
-# inline="always" function inside a loop: a split built either way was 15-20% slower.
-# They allocate nothing and compile without reference counting (`_nrt=False`, as the
-# BVH kernels do: docs/architecture.md, "per-sample cost", round 2).
+# those calls sit in `_march_chunk`, on views of its thread's scratch.  They allocate
+# nothing and compile without numba's reference counting (`_nrt=False`, as the BVH
+# kernels do: docs/architecture.md, "per-sample cost", round 2); with it, `_march_chunk`
+# held 42 atomic increfs, per step and per interpreter call (not per lane: removing
+# them left the render's CPU as it was, but no allocation means a cached load of the
+# kernels no longer imports numba's array modules).
 _step = numba.njit(cache=True, error_model="numpy", _nrt=False)
 
 
