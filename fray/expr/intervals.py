@@ -39,6 +39,7 @@ from .opcodes import (  # numeric op codes, frozen into the kernels
     SELECT,
     SIGN,
     SIN,
+    SINCOS,
     SQRT,
     SUB,
     TAN,
@@ -51,6 +52,7 @@ __all__ = ["run_intervals"]
 INF = np.inf
 NAN = np.nan
 TWO_PI = 2.0 * math.pi
+HALF_PI = 0.5 * math.pi
 
 
 # -- interval arithmetic ---------------------------------------------------------
@@ -124,16 +126,11 @@ def _idiv(al, ah, bl, bh):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _icos(lo, hi):
-    if lo != lo:
-        return NAN, NAN
-    if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo >= TWO_PI:
-        return -1.0, 1.0
-    c1 = math.cos(lo)
-    c2 = math.cos(hi)
-    rl = min(c1, c2)
-    rh = max(c1, c2)
-    # a maximum at 2k*pi, a minimum at (2k+1)*pi inside [lo, hi]?
+def _cos_extrema(lo, hi, v1, v2):
+    """The range of a cosine-shaped function over [lo, hi] (finite, hi - lo < 2 pi) from its
+    end point values: widened to 1 where 2k pi is inside, to -1 where (2k + 1) pi is."""
+    rl = min(v1, v2)
+    rh = max(v1, v2)
     k = np.ceil(lo / TWO_PI)
     if k * TWO_PI <= hi:
         rh = 1.0
@@ -141,6 +138,53 @@ def _icos(lo, hi):
     if k * TWO_PI + math.pi <= hi:
         rl = -1.0
     return rl, rh
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _icos(lo, hi):
+    if lo != lo:
+        return NAN, NAN
+    if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo >= TWO_PI:
+        return -1.0, 1.0
+    return _cos_extrema(lo, hi, math.cos(lo), math.cos(hi))
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _isin(lo, hi):
+    """sin x = cos(x - pi/2): the extrema are cos's, shifted; the end points are sin's own
+    values (not cos(lo - pi/2), whose rounded argument costs up to ulp(lo) / 2)."""
+    if lo != lo:
+        return NAN, NAN
+    sl = lo - HALF_PI
+    sh = hi - HALF_PI
+    if not (math.isfinite(sl) and math.isfinite(sh)) or sh - sl >= TWO_PI:
+        return -1.0, 1.0
+    return _cos_extrema(sl, sh, math.sin(lo), math.sin(hi))
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _isincos(lo, hi):
+    """`_isin` and `_icos` of one interval, bit for bit, at two libm calls instead of four:
+    the sin and cos of each end point sit side by side, which LLVM makes one `sincos`."""
+    if lo != lo:
+        return NAN, NAN, NAN, NAN
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return -1.0, 1.0, -1.0, 1.0
+    s1 = math.sin(lo)
+    c1 = math.cos(lo)
+    s2 = math.sin(hi)
+    c2 = math.cos(hi)
+    sl = lo - HALF_PI
+    sh = hi - HALF_PI
+    # both ranges unconditionally, wide ones replaced after: branches here would let
+    # LLVM sink each libm call into its own branch, and then it makes no sincos
+    rsl, rsh = _cos_extrema(sl, sh, s1, s2)
+    rcl, rch = _cos_extrema(lo, hi, c1, c2)
+    if sh - sl >= TWO_PI:
+        rsl, rsh = -1.0, 1.0
+    if hi - lo >= TWO_PI:
+        rcl, rch = -1.0, 1.0
+    return rsl, rsh, rcl, rch
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -266,7 +310,7 @@ def _interval_op(op, ci, lo, hi, a, b, c, k):
                     # hold an undefined-to-inside boundary that must not be skipped
                     rh = math.sqrt(ah) if al >= 0.0 else INF
             elif op == SIN:
-                rl, rh = _icos(al - 0.5 * math.pi, ah - 0.5 * math.pi)
+                rl, rh = _isin(al, ah)
             elif op == COS:
                 rl, rh = _icos(al, ah)
             elif op == EXP:
@@ -415,6 +459,13 @@ def run_intervals(code, consts, lo, hi, inlo, inhi, n):
                 rl, rh = _iabs(lo[a, k], hi[a, k])
                 lo[d, k] = rl
                 hi[d, k] = rh
+        elif op == SINCOS:  # two outputs: sin into d, cos into b
+            for k in range(n):
+                sl, sh, cl, ch = _isincos(lo[a, k], hi[a, k])
+                lo[d, k] = sl
+                hi[d, k] = sh
+                lo[b, k] = cl
+                hi[b, k] = ch
         elif op == SELECT:
             _op_lanes(SELECT, consts[i], lo, hi, a, b, c, d, n)
         else:

@@ -42,6 +42,7 @@ from .opcodes import (  # numeric op codes, frozen into the kernels
     SELECT,
     SIGN,
     SIN,
+    SINCOS,
     SQRT,
     SUB,
     TAN,
@@ -119,6 +120,12 @@ def run_points(code, consts, regs, inp, n):
         elif op == COS:
             for k in range(n):
                 regs[d, k] = math.cos(regs[a, k])
+        elif op == SINCOS:  # two outputs: sin into d, cos into b; one libm sincos
+            for k in range(n):
+                x = regs[a, k]
+                s = math.sin(x)
+                regs[b, k] = math.cos(x)
+                regs[d, k] = s
         elif op == EXP:
             for k in range(n):
                 regs[d, k] = math.exp(regs[a, k])

@@ -1,10 +1,10 @@
 """Numeric op codes of the tape, as module constants that numba freezes into kernels.
 
 Plain ints read from `ops.TABLE`, one per row, named as the op in capitals
-(`tests/expr/test_ops.py` checks that none is missing).
+(`tests/expr/test_ops.py` checks that none is missing), then the tape-only ops.
 """
 
-from .ops import OPCODES
+from .ops import OPCODES, TAPE_ONLY
 
 CONST = OPCODES["const"]
 VAR = OPCODES["var"]
@@ -34,3 +34,4 @@ NOISE = OPCODES["noise"]
 NOISE_DX = OPCODES["noise_dx"]
 NOISE_DY = OPCODES["noise_dy"]
 NOISE_DZ = OPCODES["noise_dz"]
+SINCOS = TAPE_ONLY["sincos"]

@@ -8,6 +8,9 @@ numba interpreters (`kernels.py` points, `intervals.py` boxes) must stay explici
 
 Adding an op: one row here (its opcode is its position; append it), one constant in
 `opcodes.py`, one branch in `kernels.run_points`, one in `intervals._interval_op`.
+
+`TAPE_ONLY` ops are no DAG nodes: the tape compiler makes them from several nodes
+(SINCOS: a sin and a cos of one argument, two outputs); their opcodes follow the table's.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import numpy as np
 
 from .noise import noise_array, noise_grad_array
 
-__all__ = ["Op", "TABLE", "OPS", "OPCODES", "ARITY", "COMMUTATIVE", "JUMPS"]
+__all__ = ["Op", "TABLE", "OPS", "OPCODES", "TAPE_ONLY", "ARITY", "COMMUTATIVE", "JUMPS"]
 
 
 @dataclass(frozen=True)
@@ -130,6 +133,8 @@ TABLE = (
 
 OPS = {op.name: op for op in TABLE}
 OPCODES = {op.name: i for i, op in enumerate(TABLE)}
+# sincos: (op, dst of sin, a, dst of cos, 0), made by `tape.compile_tape`
+TAPE_ONLY = {name: len(TABLE) + i for i, name in enumerate(("sincos",))}
 ARITY = {op.name: op.arity for op in TABLE}
 COMMUTATIVE = frozenset(op.name for op in TABLE if op.commutative)
 JUMPS = frozenset(op.name for op in TABLE if op.jump)

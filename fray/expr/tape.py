@@ -5,7 +5,8 @@ Opcodes and what a node's `value` means come from `ops.TABLE`.
 The numba interpreters (`kernels.py`) run any tape, so a new field costs no
 compilation.  Registers are reused once a value's last reader has run
 (linear-scan allocation), so a 5,000-node field needs only as many registers
-as values live at once.
+as values live at once.  A sin and a cos of one argument share one SINCOS
+instruction (two outputs).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .node import Expr, const, nodes_in_order
-from .ops import OPCODES, OPS
+from .ops import OPCODES, OPS, TAPE_ONLY
 
 __all__ = ["Tape", "OPCODES", "compile_tape"]
 
@@ -35,25 +36,55 @@ class Tape:
         return len(self.code)
 
 
+def _sincos_pairs(order, index) -> dict[int, int]:
+    """{position of the later node: position of the earlier} for each sin and cos of one
+    argument: the pair becomes one SINCOS instruction at the earlier one's place (one
+    range reduction, and LLVM turns its sin and cos into one libm `sincos`)."""
+    first: dict[tuple[str, int], int] = {}
+    pairs: dict[int, int] = {}
+    for i, n in enumerate(order):
+        if n.op in ("sin", "cos"):
+            arg = index[id(n.args[0])]
+            other = first.get(("cos" if n.op == "sin" else "sin", arg))
+            if other is not None and other not in pairs.values():
+                pairs[i] = other
+            else:
+                first.setdefault((n.op, arg), i)
+    return pairs
+
+
 def compile_tape(outputs, variables=("x", "y", "z")) -> Tape:
     """Compile expressions (or numbers) over the named variables into a tape."""
     outs = [o if isinstance(o, Expr) else const(o) for o in outputs]
     order = nodes_in_order(outs)
     index = {id(n): i for i, n in enumerate(order)}
+    fused = _sincos_pairs(order, index)
+    partner = {j: i for i, j in fused.items()}  # earlier -> later
     last_use = list(range(len(order)))
     for i, n in enumerate(order):
-        for a in n.args:
-            last_use[index[id(a)]] = i
+        for a in n.args:  # a fused node reads its argument at its partner's place
+            last_use[index[id(a)]] = max(last_use[index[id(a)]], fused.get(i, i))
     for o in outs:
         last_use[index[id(o)]] = len(order)  # outputs live to the end
 
     var_index = {v: i for i, v in enumerate(variables)}
-    code = np.zeros((len(order), 5), dtype=np.int32)
-    consts = np.zeros(len(order), dtype=np.float64)
+    code = np.zeros((len(order) - len(fused), 5), dtype=np.int32)
+    consts = np.zeros(len(code), dtype=np.float64)
     reg_of = [0] * len(order)
     free: list[int] = []
     nregs = 0
+
+    def new_register():
+        nonlocal nregs
+        if free:
+            return free.pop()
+        nregs += 1
+        return nregs - 1
+
+    row = 0
     for i, n in enumerate(order):
+        if i in fused:  # made with its partner
+            continue
         srcs = [reg_of[index[id(a)]] for a in n.args]
         # free the registers whose last reader is this instruction, then reuse one
         for a in n.args:
@@ -61,22 +92,23 @@ def compile_tape(outputs, variables=("x", "y", "z")) -> Tape:
             if last_use[j] == i:
                 last_use[j] = -1  # free once even if read twice
                 free.append(reg_of[j])
-        if free:
-            dst = free.pop()
-        else:
-            dst = nregs
-            nregs += 1
-        reg_of[i] = dst
-        code[i, 0] = OPCODES[n.op]
-        code[i, 1] = dst
-        code[i, 2:2 + len(srcs)] = srcs
+        reg_of[i] = new_register()
+        code[row, 0] = OPCODES[n.op]
+        code[row, 1] = reg_of[i]
+        code[row, 2:2 + len(srcs)] = srcs
+        if i in partner:  # (SINCOS, sin's register, a, cos's register, 0)
+            j = partner[i]
+            reg_of[j] = new_register()
+            sin_reg, cos_reg = (reg_of[i], reg_of[j]) if n.op == "sin" else (reg_of[j], reg_of[i])
+            code[row] = (TAPE_ONLY["sincos"], sin_reg, srcs[0], cos_reg, 0)
         param = OPS[n.op].param
         if param == "name":
             if n.value not in var_index:
                 raise ValueError(
                     f"the expression uses a variable {n.value!r}, expected only {variables}")
-            code[i, 2] = var_index[n.value]
+            code[row, 2] = var_index[n.value]
         elif param:  # a literal or an exponent
-            consts[i] = n.value
+            consts[row] = n.value
+        row += 1
     out_regs = np.array([reg_of[index[id(o)]] for o in outs], dtype=np.int32)
     return Tape(code, consts, max(nregs, 1), out_regs, tuple(variables))

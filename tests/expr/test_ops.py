@@ -14,7 +14,7 @@ from fray.expr import opcodes
 from fray.expr.diff import derivative
 from fray.expr.kernels import eval_points, run_intervals, run_points
 from fray.expr.node import Expr, make, nodes_in_order
-from fray.expr.ops import OPCODES, TABLE
+from fray.expr.ops import OPCODES, TABLE, TAPE_ONLY
 from fray.expr.scalar import apply_numpy, apply_scalar
 from fray.expr.tape import compile_tape
 from fray.expr.trace import X, Y, Z
@@ -65,8 +65,10 @@ def _node(op, value):
 
 def test_opcode_constants_are_the_table():
     names = {k: v for k, v in vars(opcodes).items() if k.isupper() and isinstance(v, int)}
-    assert names == {op.name.upper(): i for i, op in enumerate(TABLE)}
+    tape_only = {name.upper(): i for name, i in TAPE_ONLY.items()}
+    assert names == {op.name.upper(): i for i, op in enumerate(TABLE)} | tape_only
     assert OPCODES == {op.name: i for i, op in enumerate(TABLE)}
+    assert sorted(TAPE_ONLY.values()) == list(range(len(TABLE), len(TABLE) + len(TAPE_ONLY)))
     # the interpreters pick the gradient axis as `op - NOISE_DX`
     assert (opcodes.NOISE_DY, opcodes.NOISE_DZ) == (opcodes.NOISE_DX + 1, opcodes.NOISE_DX + 2)
 

@@ -1,0 +1,133 @@
+"""The fused SINCOS tape instruction: the same values and enclosures as SIN and COS apart.
+
+The tape compiler turns a sin and a cos of one argument into one two-output
+instruction (the screw's torsion); both interpreters must give bit for bit what the
+two single ops give, and the interval enclosures must hold every sampled value.
+"""
+
+import math
+
+import numpy as np
+
+import fray
+from fray.expr import opcodes
+from fray.expr.kernels import eval_intervals, eval_points, run_intervals
+from fray.expr.tape import compile_tape
+from fray.expr.trace import X, Y, Z
+
+_sin = np.frompyfunc(math.sin, 1, 1)  # libm's own values, as the interpreters call it
+_cos = np.frompyfunc(math.cos, 1, 1)
+
+
+def _intervals(n=3000, seed=4):
+    """Narrow, wide, extremum-crossing, huge, degenerate and non-finite intervals."""
+    rng = np.random.default_rng(seed)
+    lo = rng.uniform(-10.0, 10.0, n)
+    width = rng.choice([0.0, 1e-12, 1e-6, 1e-3, 0.3, 2.0, 6.0, 6.3, 20.0], n)
+    q = n // 5  # around the extrema k pi / 2: end points just either side, or on them
+    lo[:q] = np.round(rng.uniform(-40.0, 40.0, q)) * (0.5 * np.pi) + rng.choice(
+        [-1e-3, -1e-9, -1e-15, 0.0, 1e-15, 1e-9], q)
+    lo[q:2 * q] = rng.uniform(-1e6, 1e6, q)  # large: ulp(lo) ~ 1e-10
+    hi = lo + width
+    hi[:q] = lo[:q] + rng.choice([0.0, 1e-15, 1e-9, 2e-3, 1.0], q)
+    specials = np.array([
+        [0.0, 0.0], [-0.0, 0.0], [1e300, 1e300], [-1e300, 1e300], [1e15, 1e15 + 7.0],
+        [-np.inf, 0.0], [0.0, np.inf], [-np.inf, np.inf], [np.inf, np.inf],
+        [np.nan, np.nan], [np.nan, 1.0], [1e22, 1e22], [5e-324, 1e-300]])
+    lo[-len(specials):], hi[-len(specials):] = specials.T
+    return lo, hi
+
+
+def _fused_and_apart(e):
+    both = compile_tape([fray.sin(e), fray.cos(e)])
+    apart = compile_tape([fray.sin(e)]), compile_tape([fray.cos(e)])
+    return both, apart
+
+
+def test_the_compiler_fuses_a_sin_and_cos_of_one_argument_only():
+    both, (s, c) = _fused_and_apart(1.4 * X)
+    ops = list(both.code[:, 0])
+    assert ops.count(opcodes.SINCOS) == 1
+    assert opcodes.SIN not in ops and opcodes.COS not in ops
+    assert opcodes.SINCOS not in s.code[:, 0] and opcodes.SINCOS not in c.code[:, 0]
+    # different arguments stay apart; the screw's torsion fuses its one pair
+    other = compile_tape([fray.sin(X) + fray.cos(Y)])
+    assert opcodes.SINCOS not in other.code[:, 0]
+    p = 1.4 * Y
+    screw = fray.max(abs(X * fray.cos(p) + Z * fray.sin(p)) - 1.0,
+                     abs(-X * fray.sin(p) + Z * fray.cos(p)) - 1.0)
+    tape = compile_tape([screw])
+    assert list(tape.code[:, 0]).count(opcodes.SINCOS) == 1
+    assert opcodes.SIN not in tape.code[:, 0] and opcodes.COS not in tape.code[:, 0]
+
+
+def test_fused_points_are_the_single_ops_bit_for_bit():
+    lo, _ = _intervals()
+    e = 0.5 * X + 1.0
+    both, (s, c) = _fused_and_apart(e)
+    P = np.stack([lo, lo, lo])
+    got = eval_points(both, P)
+    np.testing.assert_array_equal(got[0], eval_points(s, P)[0])
+    np.testing.assert_array_equal(got[1], eval_points(c, P)[0])
+    x = 0.5 * lo + 1.0
+    fin = np.isfinite(x)
+    np.testing.assert_array_equal(got[0][fin], _sin(x[fin]).astype(float))
+    np.testing.assert_array_equal(got[1][fin], _cos(x[fin]).astype(float))
+    assert np.isnan(got[:, ~fin]).all()
+
+
+def test_fused_enclosures_are_the_single_ops_and_hold_dense_samples():
+    lo, hi = _intervals()
+    both, (s, c) = _fused_and_apart(X)
+    L, H = np.stack([lo] * 3), np.stack([hi] * 3)
+    flo, fhi = eval_intervals(both, L, H)
+    for j, single in enumerate((s, c)):  # the same enclosure, NaN where undefined
+        slo, shi = eval_intervals(single, L, H)
+        np.testing.assert_array_equal(flo[j], slo[0])
+        np.testing.assert_array_equal(fhi[j], shi[0])
+    nan = np.isnan(lo)
+    assert np.isnan(flo[:, nan]).all() and np.isnan(fhi[:, nan]).all()
+    # every interval that is not provably [-1, 1] by its width is sampled densely
+    fin = np.isfinite(lo) & np.isfinite(hi)
+    assert ((flo[:, ~fin & ~nan] == -1.0) & (fhi[:, ~fin & ~nan] == 1.0)).all()
+    u = np.linspace(0.0, 1.0, 257)
+    xs = lo[fin, None] + u * (hi[fin] - lo[fin])[:, None]
+    xs[:, -1] = hi[fin]
+    for j, f in enumerate((_sin, _cos)):
+        v = f(xs).astype(float)
+        assert (flo[j, fin, None] <= v).all() and (v <= fhi[j, fin, None]).all()
+    # and as tight as the samples allow for narrow ones (but huge arguments: there the
+    # rounded extremum test may say one is inside, which is wider, not wrong)
+    for j, f in enumerate((_sin, _cos)):
+        v = f(xs).astype(float)
+        assert (flo[j, fin] <= v.min(axis=1)).all()
+        tight = fin.copy()
+        tight[fin] = (hi[fin] - lo[fin] < 1e-9) & (np.abs(lo[fin]) < 1e7)
+        ends = np.stack([f(lo[tight]), f(hi[tight])]).astype(float)
+        assert (np.abs(flo[j, tight] - ends.min(axis=0)) <= 1e-15).all()
+
+
+def test_sin_enclosure_end_points_are_libm_sin_not_a_shifted_cos():
+    # cos(lo - pi/2) rounds its argument: at lo ~ 1e6 it is off by ~1e-11; sin(lo) is not
+    lo = np.array([1e6 + 0.1, 123456.789, 3.0, -2.5])
+    hi = lo + 1e-3
+    tape = compile_tape([fray.sin(X)])
+    rl = np.zeros((tape.nregs, 4))
+    rh = np.zeros_like(rl)
+    run_intervals(tape.code, tape.consts, rl, rh, np.stack([lo] * 3), np.stack([hi] * 3), 4)
+    ends = np.stack([_sin(lo), _sin(hi)]).astype(float)
+    np.testing.assert_array_equal(rl[tape.outs[0]], ends.min(axis=0))
+    np.testing.assert_array_equal(rh[tape.outs[0]], ends.max(axis=0))
+
+
+def test_fused_op_keeps_gradients_and_registers_right():
+    # a sin and cos whose argument dies at the fused instruction, read again later
+    p = 1.3 * Y + Z
+    e = X * fray.cos(p) + fray.sin(p) * fray.sin(p) - fray.cos(p) * Z
+    tape = compile_tape([e])
+    ref = compile_tape([X * fray.cos(1.3 * Y + Z) + fray.sin(p) ** 2 - Z * fray.cos(p)])
+    P = np.random.default_rng(5).uniform(-3.0, 3.0, (3, 300))
+    np.testing.assert_allclose(eval_points(tape, P)[0], eval_points(ref, P)[0], rtol=1e-14)
+    x, y, z = P
+    want = x * np.cos(1.3 * y + z) + np.sin(1.3 * y + z) ** 2 - np.cos(1.3 * y + z) * z
+    np.testing.assert_allclose(eval_points(tape, P)[0], want, rtol=1e-12, atol=1e-12)
