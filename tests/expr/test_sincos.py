@@ -28,6 +28,7 @@ def _intervals(n=3000, seed=4):
     lo[:q] = np.round(rng.uniform(-40.0, 40.0, q)) * (0.5 * np.pi) + rng.choice(
         [-1e-3, -1e-9, -1e-15, 0.0, 1e-15, 1e-9], q)
     lo[q:2 * q] = rng.uniform(-1e6, 1e6, q)  # large: ulp(lo) ~ 1e-10
+    lo[2 * q:3 * q] = rng.choice([-1.0, 1.0], q) * 10.0 ** rng.uniform(8.0, 14.0, q)  # huge
     hi = lo + width
     hi[:q] = lo[:q] + rng.choice([0.0, 1e-15, 1e-9, 2e-3, 1.0], q)
     specials = np.array([
