@@ -34,8 +34,77 @@ def _import_numba_lean():
     yaml is blocked only where there is no such file, so a config file still works.
     """
     blocks = ["scipy"] + ([] if os.path.isfile(".numba_config.yaml") else ["yaml"])
+    _import_lazily("importlib.metadata")
     with _unimportable(blocks):
         import numba  # noqa: F401
+    _skip_absent_extensions()
+
+
+def _import_lazily(name):
+    """Put module ``name`` in sys.modules unexecuted: it runs at its first attribute use.
+
+    numba's entry-point module imports importlib.metadata (with email, socket, calendar
+    ...) at numba's import, for a scan that `_skip_absent_extensions` makes only where a
+    numba extension may be installed."""
+    import importlib
+    import importlib.util
+
+    if name in sys.modules:
+        return
+    spec = importlib.util.find_spec(name)
+    spec.loader = importlib.util.LazyLoader(spec.loader)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    parent, _, child = name.rpartition(".")
+    setattr(sys.modules[parent], child, module)
+
+
+def _may_have_numba_extensions():
+    """False only where no distribution on sys.path declares numba_extensions.
+
+    Reads each `*.dist-info` / `*.egg-info` folder's entry_points.txt for the group's
+    name, where importlib.metadata would find the entry points; anything it reads that
+    this does not (an egg or zip on sys.path, a finder of distributions of its own)
+    answers True."""
+    from importlib.machinery import PathFinder
+
+    if any(hasattr(f, "find_distributions") and f is not PathFinder for f in sys.meta_path):
+        return True
+    for entry in sys.path:
+        if entry.endswith(".egg") or os.path.isfile(entry):
+            return True
+        try:
+            children = os.scandir(entry or ".")
+        except OSError:
+            continue
+        with children:
+            for child in children:
+                if child.name.lower().endswith((".dist-info", ".egg-info")):
+                    try:
+                        with open(os.path.join(child.path, "entry_points.txt"), "rb") as f:
+                            if b"numba_extensions" in f.read():
+                                return True
+                    except OSError:
+                        pass
+    return False
+
+
+def _skip_absent_extensions():
+    """numba's first call of any kernel loads its extensions' entry points (`init_all`),
+    a scan of every installed distribution's metadata through importlib.metadata: skipped
+    where `_may_have_numba_extensions` finds that none can be declared."""
+    from numba.core import entrypoints
+
+    full_init = entrypoints.init_all
+
+    def init_all():
+        if not entrypoints._already_initialized and not _may_have_numba_extensions():
+            entrypoints._already_initialized = True
+        full_init()
+
+    init_all.__doc__ = full_init.__doc__
+    entrypoints.init_all = init_all
 
 
 def _load_cached_kernels_lean():

@@ -23,6 +23,9 @@ FRESH = textwrap.dedent("""
     import numba, numpy as np
     one = numba.njit(lambda x: x + 1)  # the first compile installs numba's registries
     assert one(1) == 2 and "numba.np.arraymath" in sys.modules
+    assert "email" not in sys.modules, "numba's entry-point scan ran (importlib.metadata)"
+    import importlib.metadata  # executed on first use
+    assert importlib.metadata.version("numba") == numba.__version__
     assert "scipy.linalg" not in sys.modules, "numba's arraymath imported scipy.linalg"
     assert "scipy.linalg.cython_blas" not in sys.modules, "the import block was left behind"
     import scipy.linalg.cython_blas  # still importable after the block is removed
@@ -68,12 +71,33 @@ def test_render_imports_only_its_integrator(tmp_path):
               "-o", {str(tmp_path / "f.exr")!r}])
         assert "fray.engine.integrators.whitted" in sys.modules
         assert "fray.engine.integrators.path" not in sys.modules
+        for unused in ("PIL", "embreex"):  # the PNG is fray's own; no meshes, no Embree
+            assert unused not in sys.modules, unused
         print(*(m for m in ("numba.np.arraymath", "numba.np.arrayobj") if m in sys.modules))
     """)
     for warm in (False, True):
         r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr[-2000:]
         assert not warm or r.stdout.strip() == "", r.stdout
+
+
+def test_numba_extensions_still_load(tmp_path):
+    """numba's entry-point scan is skipped only where no installed distribution declares
+    a numba_extensions entry point: a declared one is still initialised."""
+    info = tmp_path / "fake_ext-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fake-ext\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text("[numba_extensions]\ninit = fake_ext:init\n")
+    (tmp_path / "fake_ext.py").write_text("import os\ndef init():\n    os.environ['FAKE'] = '1'\n")
+    code = ("import os, fray, numba; from fray._numba import _may_have_numba_extensions as m; "
+            "assert m(); assert numba.njit(lambda x: x)(3) == 3; print(os.environ['FAKE'])")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), *sys.path])}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert r.returncode == 0 and r.stdout.strip() == "1", r.stderr[-2000:]
+    (info / "entry_points.txt").write_text("[console_scripts]\nfake = fake_ext:init\n")
+    code = "import fray; from fray._numba import _may_have_numba_extensions as m; print(m())"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert r.returncode == 0 and r.stdout.strip() == "False", r.stderr[-2000:]
 
 
 def test_in_process_main_restores_the_collector(tmp_path):

@@ -27,8 +27,6 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
-from embreex import rtcore_scene
-from embreex.mesh_construction import TriangleMesh
 
 from fray.geometry.mesh import Mesh
 
@@ -195,6 +193,11 @@ class MeshAccelerator:
 
         self._scene = None
         if meshes:
+            # embreex (and Embree's and TBB's libraries) load only for a scene with meshes:
+            # 7 ms of CPU per process otherwise (measured), with no ray ever traced.
+            from embreex import rtcore_scene
+            from embreex.mesh_construction import TriangleMesh
+
             scene = rtcore_scene.EmbreeScene()
             local = (vertices - self._center).astype(np.float32)
             # One geometry for all meshes (10,000 meshes would otherwise be 10,000

@@ -1,19 +1,25 @@
-"""8-bit sRGB PNG output: a quick-look preview of a linear render, not an archival format."""
+"""8-bit sRGB PNG output: a quick-look preview of a linear render, not an archival format.
+
+The file is written here (zlib and NumPy), not by Pillow: importing Pillow's PNG plugin
+cost ~20 ms of CPU per `fray render` process, as much as fray's own start-up work it
+was next to (measured; docs/architecture.md, "Process start-up").
+"""
 
 from __future__ import annotations
 
 import os
+import struct
+import zlib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from PIL import Image as PILImage
-from PIL import PngImagePlugin
 
 from fray.io.atomic import atomic_write
 
-__all__ = ["MAX_EXPOSURE", "check_exposure", "srgb_encode", "to_srgb8", "write_png"]
+__all__ = ["MAX_EXPOSURE", "check_exposure", "encode_png", "srgb_encode", "to_srgb8",
+           "write_png"]
 
 # Stops either way: 2**100 scales any float32 radiance past white or below one 8-bit step,
 # so larger values mean nothing (and 2.0 ** 1e6 overflows).
@@ -87,10 +93,50 @@ def write_png(
         check_exposure(exposure)
     except ValueError as exc:
         raise ValueError(f"cannot write {path}: {exc}") from None
-    info = PngImagePlugin.PngInfo()
-    for key, value in (metadata or {}).items():
-        info.add_text(str(key), str(value.item() if isinstance(value, np.generic) else value))
-    image = PILImage.fromarray(to_srgb8(array, exposure))
+    texts = {str(key): str(value.item() if isinstance(value, np.generic) else value)
+             for key, value in (metadata or {}).items()}
+    data = encode_png(to_srgb8(array, exposure), texts)
     with atomic_write(path) as temp:
-        image.save(temp, format="PNG", pnginfo=info)
+        Path(temp).write_bytes(data)
     return Path(path)
+
+
+def _chunk(kind: bytes, data: bytes) -> bytes:
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+def _text_chunk(key: str, value: str) -> bytes:
+    """tEXt where the value is Latin-1 (as PNG's tEXt must be), else uncompressed UTF-8 iTXt;
+    a keyword is Latin-1 either way (UnicodeEncodeError otherwise)."""
+    keyword = key.encode("latin-1")
+    try:
+        return _chunk(b"tEXt", keyword + b"\0" + value.encode("latin-1"))
+    except UnicodeEncodeError:
+        return _chunk(b"iTXt", keyword + b"\0\0\0\0\0" + value.encode("utf-8"))
+
+
+def _filtered(rows: np.ndarray) -> np.ndarray:
+    """Scanlines (H, S) of 3-byte RGB pixels as PNG's Sub filter makes them: a 1 byte in
+    front of each row, then each byte minus the one a pixel to its left, modulo 256.
+
+    One filter for every row: on the 45 images under renders/ the files are 0.83-1.01 of
+    Pillow's size (median 0.93) in less CPU time (640x480: 43 vs 66 ms, loaded machine);
+    libpng's per-row choice among all five filters, as Pillow makes it, came out no
+    smaller and cost twice the zlib time in NumPy (measured)."""
+    out = np.empty((rows.shape[0], rows.shape[1] + 1), np.uint8)
+    out[:, 0] = 1  # filter type Sub
+    out[:, 1:4] = rows[:, :3]
+    np.subtract(rows[:, 3:], rows[:, :-3], out=out[:, 4:])  # uint8 arithmetic wraps
+    return out
+
+
+def encode_png(rgb8: np.ndarray, texts: Mapping[str, str] | None = None) -> bytes:
+    """The bytes of an 8-bit RGB PNG of ``rgb8`` (H, W, 3 uint8), with ``texts`` as text
+    chunks (before the image data, so that readers that stop early see them)."""
+    height, width, _ = rgb8.shape
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)  # 8-bit RGB, no interlace
+    scanlines = _filtered(np.ascontiguousarray(rgb8, np.uint8).reshape(height, width * 3))
+    return b"".join([
+        b"\x89PNG\r\n\x1a\n", _chunk(b"IHDR", header),
+        *(_text_chunk(key, value) for key, value in (texts or {}).items()),
+        _chunk(b"IDAT", zlib.compress(scanlines.tobytes(), 6)), _chunk(b"IEND", b"")])
