@@ -203,6 +203,80 @@ def _link_bitcode_on_demand():
     codegen.CPUCodeLibrary._get_module_for_linking = get_module_for_linking
 
 
+def _probe_cache_folders_once():
+    """numba checks that a kernel's cache folder is writable for each cached kernel it
+    sets up, by making and deleting a temporary file there: 117 times in an implicit
+    render's imports, for 4 folders (10-12 ms of CPU on a loaded machine, measured).
+    Each folder is probed once per process now; the folder is still made if missing."""
+    from numba.core import caching
+
+    probe = caching._CacheLocator.ensure_cache_path
+    writable = set()
+
+    def ensure_cache_path(self):
+        path = self.get_cache_path()
+        if path in writable:
+            os.makedirs(path, exist_ok=True)
+            return
+        probe(self)
+        writable.add(path)
+
+    ensure_cache_path.__doc__ = probe.__doc__
+    caching._CacheLocator.ensure_cache_path = ensure_cache_path
+
+
+def _runtime_from_cache():
+    """numba's runtime (NRT) from a cache of its object code, as a cached kernel loads.
+
+    numba compiles NRT's LLVM module in every process, at the first kernel load: ~20 ms
+    of CPU, where loading its object code takes ~3 (measured). Cached under
+    NUMBA_CACHE_DIR, keyed by numba's and llvmlite's versions, the target (triple, CPU,
+    features), the optimisation level and Python's version; an entry that fails to load
+    is compiled again and rewritten. No cache folder (NUMBA_CACHE_DIR empty): numba's way."""
+    import hashlib
+    import pickle
+    import tempfile
+
+    import llvmlite
+    import numba
+    from numba.core import config
+    from numba.core.runtime import nrtdynmod
+
+    full_compile = nrtdynmod.compile_nrt_functions
+
+    def compile_nrt_functions(ctx):  # called by rtsys.initialize, under the compiler lock
+        if not config.CACHE_DIR:
+            return full_compile(ctx)
+        codegen = ctx.codegen()
+        key = repr((numba.__version__, llvmlite.__version__, codegen.magic_tuple(),
+                    str(config.OPT), sys.version))
+        folder = os.path.join(config.CACHE_DIR, "fray-nrt")
+        path = os.path.join(folder, hashlib.sha256(key.encode()).hexdigest()[:24] + ".pkl")
+        try:
+            with open(path, "rb") as f:
+                return codegen.unserialize_library(pickle.load(f))
+        except Exception:  # missing or unreadable: compile (and rewrite) it
+            pass
+        ir_module, library = nrtdynmod.create_nrt_module(ctx)
+        library.enable_object_caching()
+        library.add_ir_module(ir_module)
+        library.finalize()
+        temp = None
+        try:  # written whole, then renamed: a reader never sees part of it
+            os.makedirs(folder, exist_ok=True)
+            with tempfile.NamedTemporaryFile(dir=folder, delete=False) as f:
+                temp = f.name
+                pickle.dump(library.serialize_using_object_code(), f)
+            os.replace(temp, path)
+        except Exception:  # an unwritable cache: numba's own caches fail alike
+            if temp is not None and os.path.exists(temp):
+                os.remove(temp)
+        return library
+
+    compile_nrt_functions.__doc__ = full_compile.__doc__
+    nrtdynmod.compile_nrt_functions = compile_nrt_functions
+
+
 def _runtime_in_background():
     """Compile numba's runtime (NRT) on a second thread while fray's modules import.
 
@@ -231,4 +305,6 @@ def steer():
     _import_numba_lean()
     _load_cached_kernels_lean()
     _link_bitcode_on_demand()
+    _probe_cache_folders_once()
+    _runtime_from_cache()
     _runtime_in_background()

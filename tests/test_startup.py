@@ -100,6 +100,40 @@ def test_numba_extensions_still_load(tmp_path):
     assert r.returncode == 0 and r.stdout.strip() == "False", r.stderr[-2000:]
 
 
+NRT = textwrap.dedent("""
+    import sys, threading
+    import fray, numba, numpy as np
+    from numba.core.runtime import nrtdynmod
+    [t.join() for t in threading.enumerate() if t.name == "fray-nrt"]
+    if sys.argv[1] == "cached":  # the runtime came from the cache, not compiled here
+        nrtdynmod.create_nrt_module = None
+    from numba.core.runtime import rtsys
+    assert rtsys._init
+    alloc = numba.njit(lambda n: np.arange(n).sum())  # the runtime allocates and frees
+    assert alloc(5) == 10
+    print("ok")
+""")
+
+
+def test_runtime_loads_from_its_cache(tmp_path):
+    """numba's runtime (NRT) is compiled once per cache folder and loaded after; an
+    entry that cannot be read is compiled again and rewritten."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+
+    def run(mode):
+        r = subprocess.run([sys.executable, "-c", NRT, mode], capture_output=True,
+                           text=True, env=env)
+        assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr[-2000:]
+
+    run("first")
+    (entry,) = (tmp_path / "numba" / "fray-nrt").iterdir()
+    run("cached")
+    entry.write_bytes(b"not a pickle")
+    run("first")
+    assert entry.stat().st_size > 1000
+    run("cached")
+
+
 def test_in_process_main_restores_the_collector(tmp_path):
     frozen = gc.get_freeze_count()
     assert main(["render", "screw", "-W", "4", "-H", "3", "--quiet",
