@@ -185,15 +185,9 @@ class Image:
 
     def _repr_png_(self) -> bytes:
         """The beauty as sRGB PNG bytes, so that Jupyter shows a rendered image itself."""
-        import io
+        from ..io.png import encode_png, to_srgb8
 
-        from PIL import Image as PILImage
-
-        from ..io.png import to_srgb8
-
-        buf = io.BytesIO()
-        PILImage.fromarray(to_srgb8(self.beauty)).save(buf, format="PNG")
-        return buf.getvalue()
+        return encode_png(to_srgb8(self.beauty))
 
     def exr_channels(self) -> dict[str, np.ndarray]:
         """The (H, W) channels :meth:`save` writes, keyed by EXR channel name."""
