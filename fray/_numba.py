@@ -1,7 +1,9 @@
-"""numba steered for a short start-up: imported without scipy or yaml, cached kernels
-loaded without its compile registries or their linking bitcode, its runtime compiled
-on a thread. `steer()` runs once, from `import fray`, after the environment is set.
-See docs/architecture.md, "Process start-up"."""
+"""numba steered for a short start-up: imported without scipy or yaml (importlib.metadata
+deferred, its entry-point scan made only where an extension may exist), cached kernels
+loaded without its compile registries or their linking bitcode, each cache folder
+probed once, its runtime loaded from a cache on a thread. `steer()` runs once, from
+`import fray`, after the environment is set. See docs/architecture.md, "Process
+start-up"."""
 
 import contextlib
 import os
