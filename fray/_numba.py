@@ -1,7 +1,9 @@
-"""numba steered for a short start-up: imported without scipy or yaml, cached kernels
-loaded without its compile registries or their linking bitcode, its runtime compiled
-on a thread. `steer()` runs once, from `import fray`, after the environment is set.
-See docs/architecture.md, "Process start-up"."""
+"""numba steered for a short start-up: imported without scipy or yaml (importlib.metadata
+deferred, its entry-point scan made only where an extension may exist), cached kernels
+loaded without its compile registries or their linking bitcode, each cache folder
+probed once, its runtime loaded from a cache on a thread. `steer()` runs once, from
+`import fray`, after the environment is set. See docs/architecture.md, "Process
+start-up"."""
 
 import contextlib
 import os
@@ -34,8 +36,77 @@ def _import_numba_lean():
     yaml is blocked only where there is no such file, so a config file still works.
     """
     blocks = ["scipy"] + ([] if os.path.isfile(".numba_config.yaml") else ["yaml"])
+    _import_lazily("importlib.metadata")
     with _unimportable(blocks):
         import numba  # noqa: F401
+    _skip_absent_extensions()
+
+
+def _import_lazily(name):
+    """Put module ``name`` in sys.modules unexecuted: it runs at its first attribute use.
+
+    numba's entry-point module imports importlib.metadata (with email, socket, calendar
+    ...) at numba's import, for a scan that `_skip_absent_extensions` makes only where a
+    numba extension may be installed."""
+    import importlib
+    import importlib.util
+
+    if name in sys.modules:
+        return
+    spec = importlib.util.find_spec(name)
+    spec.loader = importlib.util.LazyLoader(spec.loader)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    parent, _, child = name.rpartition(".")
+    setattr(sys.modules[parent], child, module)
+
+
+def _may_have_numba_extensions():
+    """False only where no distribution on sys.path declares numba_extensions.
+
+    Reads each `*.dist-info` / `*.egg-info` folder's entry_points.txt for the group's
+    name, where importlib.metadata would find the entry points; anything it reads that
+    this does not (an egg or zip on sys.path, a finder of distributions of its own)
+    answers True."""
+    from importlib.machinery import PathFinder
+
+    if any(hasattr(f, "find_distributions") and f is not PathFinder for f in sys.meta_path):
+        return True
+    for entry in sys.path:
+        if entry.endswith(".egg") or os.path.isfile(entry):
+            return True
+        try:
+            children = os.scandir(entry or ".")
+        except OSError:
+            continue
+        with children:
+            for child in children:
+                if child.name.lower().endswith((".dist-info", ".egg-info")):
+                    try:
+                        with open(os.path.join(child.path, "entry_points.txt"), "rb") as f:
+                            if b"numba_extensions" in f.read():
+                                return True
+                    except OSError:
+                        pass
+    return False
+
+
+def _skip_absent_extensions():
+    """numba's first call of any kernel loads its extensions' entry points (`init_all`),
+    a scan of every installed distribution's metadata through importlib.metadata: skipped
+    where `_may_have_numba_extensions` finds that none can be declared."""
+    from numba.core import entrypoints
+
+    full_init = entrypoints.init_all
+
+    def init_all():
+        if not entrypoints._already_initialized and not _may_have_numba_extensions():
+            entrypoints._already_initialized = True
+        full_init()
+
+    init_all.__doc__ = full_init.__doc__
+    entrypoints.init_all = init_all
 
 
 def _load_cached_kernels_lean():
@@ -134,6 +205,80 @@ def _link_bitcode_on_demand():
     codegen.CPUCodeLibrary._get_module_for_linking = get_module_for_linking
 
 
+def _probe_cache_folders_once():
+    """numba checks that a kernel's cache folder is writable for each cached kernel it
+    sets up, by making and deleting a temporary file there: 117 times in an implicit
+    render's imports, for 4 folders (10-12 ms of CPU on a loaded machine, measured).
+    Each folder is probed once per process now; the folder is still made if missing."""
+    from numba.core import caching
+
+    probe = caching._CacheLocator.ensure_cache_path
+    writable = set()
+
+    def ensure_cache_path(self):
+        path = self.get_cache_path()
+        if path in writable:
+            os.makedirs(path, exist_ok=True)
+            return
+        probe(self)
+        writable.add(path)
+
+    ensure_cache_path.__doc__ = probe.__doc__
+    caching._CacheLocator.ensure_cache_path = ensure_cache_path
+
+
+def _runtime_from_cache():
+    """numba's runtime (NRT) from a cache of its object code, as a cached kernel loads.
+
+    numba compiles NRT's LLVM module in every process, at the first kernel load: ~20 ms
+    of CPU, where loading its object code takes ~3 (measured). Cached under
+    NUMBA_CACHE_DIR, keyed by numba's and llvmlite's versions, the target (triple, CPU,
+    features), the optimisation level and Python's version; an entry that fails to load
+    is compiled again and rewritten. No cache folder (NUMBA_CACHE_DIR empty): numba's way."""
+    import hashlib
+    import pickle
+    import tempfile
+
+    import llvmlite
+    import numba
+    from numba.core import config
+    from numba.core.runtime import nrtdynmod
+
+    full_compile = nrtdynmod.compile_nrt_functions
+
+    def compile_nrt_functions(ctx):  # called by rtsys.initialize, under the compiler lock
+        if not config.CACHE_DIR:
+            return full_compile(ctx)
+        codegen = ctx.codegen()
+        key = repr((numba.__version__, llvmlite.__version__, codegen.magic_tuple(),
+                    str(config.OPT), sys.version))
+        folder = os.path.join(config.CACHE_DIR, "fray-nrt")
+        path = os.path.join(folder, hashlib.sha256(key.encode()).hexdigest()[:24] + ".pkl")
+        try:
+            with open(path, "rb") as f:
+                return codegen.unserialize_library(pickle.load(f))
+        except Exception:  # missing or unreadable: compile (and rewrite) it
+            pass
+        ir_module, library = nrtdynmod.create_nrt_module(ctx)
+        library.enable_object_caching()
+        library.add_ir_module(ir_module)
+        library.finalize()
+        temp = None
+        try:  # written whole, then renamed: a reader never sees part of it
+            os.makedirs(folder, exist_ok=True)
+            with tempfile.NamedTemporaryFile(dir=folder, delete=False) as f:
+                temp = f.name
+                pickle.dump(library.serialize_using_object_code(), f)
+            os.replace(temp, path)
+        except Exception:  # an unwritable cache: numba's own caches fail alike
+            if temp is not None and os.path.exists(temp):
+                os.remove(temp)
+        return library
+
+    compile_nrt_functions.__doc__ = full_compile.__doc__
+    nrtdynmod.compile_nrt_functions = compile_nrt_functions
+
+
 def _runtime_in_background():
     """Compile numba's runtime (NRT) on a second thread while fray's modules import.
 
@@ -162,4 +307,6 @@ def steer():
     _import_numba_lean()
     _load_cached_kernels_lean()
     _link_bitcode_on_demand()
+    _probe_cache_folders_once()
+    _runtime_from_cache()
     _runtime_in_background()
