@@ -29,9 +29,28 @@ def _oidn():
     return pyoidn
 
 
-def denoise(color, albedo=None, normal=None) -> np.ndarray:
+def _prefiltered(pyoidn, name, image):
+    """The auxiliary image `name` (albedo or normal) denoised by OIDN's RT filter on its
+    own, as OIDN's documentation recommends before `cleanAux`."""
+    out = np.zeros_like(image)
+    with pyoidn.Device() as device:
+        device.commit()
+        with pyoidn.Filter(device, "RT") as flt:
+            flt.set_image(name, image, pyoidn.OIDN_FORMAT_FLOAT3)
+            flt.set_image("output", out, pyoidn.OIDN_FORMAT_FLOAT3)
+            flt.commit()
+            flt.execute()
+        error = device.get_error()
+    if error:
+        raise DenoiseError(f"prefiltering the {name} failed: {error}")
+    return out
+
+
+def denoise(color, albedo=None, normal=None, prefilter=False) -> np.ndarray:
     """The denoised (H, W, 3) float32 HDR colour; albedo is clipped to [0, 1] and normals
-    to [-1, 1], the ranges OIDN expects."""
+    to [-1, 1], the ranges OIDN expects. With `prefilter`, the albedo and normal are
+    denoised first and the colour then with OIDN's `cleanAux` (its recommendation for
+    noisy guides in final frames)."""
     pyoidn = _oidn()
     color = np.ascontiguousarray(np.maximum(np.nan_to_num(color), 0.0), dtype=np.float32)
     aux = {}
@@ -40,7 +59,9 @@ def denoise(color, albedo=None, normal=None) -> np.ndarray:
         if normal is not None:  # OIDN takes a normal only together with an albedo
             aux["normal"] = np.ascontiguousarray(np.clip(normal, -1.0, 1.0), dtype=np.float32)
     try:
-        return pyoidn.denoise(color, hdr=True, **aux)
+        if prefilter and aux:
+            aux = {k: _prefiltered(pyoidn, k, v) for k, v in aux.items()}
+        return pyoidn.denoise(color, hdr=True, clean_aux=prefilter and bool(aux), **aux)
     except (RuntimeError, ValueError, TypeError) as e:
         raise DenoiseError(f"denoising failed: {e}") from e
 

@@ -20,7 +20,15 @@ from ..quadric_kernels import prim_normal, triangle_uv
 from ..quadric_layout import KIND, TRIANGLE
 from ..vecmath import load3, normalize_or, store3
 from .bsdf_kernels import nondelta
-from .path_kernels import direct, emission, environment, first_aov, nearest_light, scatter_one
+from .path_kernels import (
+    direct,
+    emission,
+    environment,
+    first_aov,
+    light_aov,
+    nearest_light,
+    scatter_one,
+)
 
 __all__ = ["closest", "path_kernel"]
 
@@ -66,8 +74,8 @@ def path_kernel(a, b, origins, dirs, camera, f_t, f_obj, f_pos, f_normal, f_geo,
     """Radiance of samples a..b, whose camera rays (origins, dirs) have the closest hits
     f_* (t, object, position, shading and geometric normal, offset): the driver's, or
     with `camera` traced here and written there; into radiance[i]; the albedo and
-    normal of each path's first non-delta vertex into albedo / normal_out (left as they
-    are where it has none).
+    normal of each path's first non-delta vertex, or of the area light it ends on before one
+    (`light_aov`), into albedo / normal_out (left as they are where it has neither).
     Without `nee` (no light emits) there is no next-event estimation; without a map
     (env_light < 0) a ray that leaves the scene sees the sky (horizon, zenith). Stacks
     as `bvh_kernels.closest_kernel`'s: the caller's, one pair per call. No reference
@@ -111,6 +119,11 @@ def path_kernel(a, b, origins, dirs, camera, f_t, f_obj, f_pos, f_normal, f_geo,
                 r1 += beta[1] * le[1] * w
                 r2 += beta[2] * le[2] * w
             if li >= 0:
+                if not found:  # a light seen from the camera or through delta lobes
+                    alb, n = light_aov(lights, li, o, d, light_t, beta)
+                    for c in range(3):
+                        albedo[i, c] = alb[c]
+                        normal_out[i, c] = n[c]
                 break
             if m < 0:
                 if env_light >= 0:

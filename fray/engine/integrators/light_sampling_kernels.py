@@ -49,11 +49,11 @@ from ..layout import (
     TRI_EDGE2,
 )
 from ..light_kernels import spot_profile
-from ..vecmath import add, cross, div, dot, length, load3, neg, scale, sub
+from ..vecmath import add, cross, div, dot, face_forward, length, load3, neg, scale, sub
 from .bsdf_kernels import frame
 
-__all__ = ["_radiance", "_intersect_light", "_light_pdf", "_emitter_pdf", "_sample_light",
-           "_pick_light"]
+__all__ = ["_radiance", "_intersect_light", "_light_normal", "_light_pdf", "_emitter_pdf",
+           "_sample_light", "_pick_light"]
 
 
 @numba.njit(cache=True)
@@ -116,6 +116,18 @@ def _intersect_light(lights, li, o, d):
             return np.inf
         return t
     return np.inf
+
+
+@numba.njit(cache=True, inline="always")
+def _light_normal(lights, li, o, d, t):
+    """Unit normal of area light li (a sphere or rect light) where ray o + t d meets it:
+    a sphere's outward normal, a rect's e1 x e2, either turned against d."""
+    if int(lights[li, LIGHT_KIND]) == LIGHT_SPHERE:
+        n = div(sub(add(o, scale(d, t)), load3(lights, li, LIGHT_POS)), lights[li, LIGHT_RADIUS])
+    else:
+        nl = cross(load3(lights, li, LIGHT_EDGE1), load3(lights, li, LIGHT_EDGE2))
+        n = div(nl, length(nl))
+    return face_forward(n, d)
 
 
 @numba.njit(cache=True)

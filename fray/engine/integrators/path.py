@@ -6,10 +6,11 @@ estimation (unweighted after a delta lobe or from the camera): area lights, emis
 meshes, exact shapes and implicit surfaces (lights of `built.emitters`) and, for rays
 that leave the scene, the environment map. Emission of planes and the plain sky are
 added unweighted: next-event estimation does not sample them.
-Then each surface hit records the AOVs of its path's first non-delta vertex, samples
-one light of `light_table`, chosen by power, with a shadow ray (opaque occlusion: glass
-blocks it, caustics come from BSDF sampling) and continues by sampling its BSDF
-(`bsdf_kernels`), with Russian roulette from bounce ROULETTE_DEPTH.
+A path that ends on an area light before any non-delta vertex records that light's AOVs
+(`path_kernels.light_aov`). Then each surface hit records the AOVs of its path's first
+non-delta vertex, samples one light of `light_table`, chosen by power, with a shadow ray
+(opaque occlusion: glass blocks it, caustics come from BSDF sampling) and continues by
+sampling its BSDF (`bsdf_kernels`), with Russian roulette from bounce ROULETTE_DEPTH.
 
 max_depth has pbrt's meaning: the number of scattering events a path may have. 0 shows
 only what the camera sees emit, 1 adds direct lighting; Mitsuba 3's max_depth is pbrt's
@@ -51,6 +52,7 @@ from .path_kernels import (
     direct_light,
     hit_lights,
     record_aovs,
+    record_light_aovs,
     scatter,
 )
 
@@ -217,6 +219,9 @@ def _wavefront(band, origins, dirs, first, shared):
         band.each(add_emission, k, rad, sample_id, beta, origins, dirs, h.obj, h.t,
                   h.geo_normal, light, light_t, lights, tris, pick, emitter_of, materials,
                   prev_pdf, prev_delta)
+        if len(area_lights):
+            band.each(record_light_aovs, k, light, light_t, origins, dirs, lights, beta,
+                      sample_id, found, albedo, normal)
         ends = h.obj.copy()
         ends[light >= 0] = 0  # a light hit is not a miss
         if env_light >= 0:

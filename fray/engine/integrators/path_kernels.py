@@ -35,6 +35,7 @@ from .bsdf_kernels import evaluate, nondelta, sample
 from .light_sampling_kernels import (
     _emitter_pdf,
     _intersect_light,
+    _light_normal,
     _light_pdf,
     _pick_light,
     _radiance,
@@ -42,8 +43,9 @@ from .light_sampling_kernels import (
 )
 
 __all__ = ["hit_lights", "add_emission", "add_environment", "direct_light", "add_direct",
-           "scatter", "compact", "record_aovs", "power_heuristic", "ROULETTE_CAP", "SHADOW_EPSILON",
-           "nearest_light", "emission", "environment", "direct", "scatter_one", "first_aov"]
+           "scatter", "compact", "record_aovs", "record_light_aovs", "power_heuristic",
+           "ROULETTE_CAP", "SHADOW_EPSILON", "nearest_light", "emission", "environment",
+           "direct", "scatter_one", "first_aov", "light_aov"]
 
 ROULETTE_CAP = 0.95  # a path survives Russian roulette with at most this probability
 # A shadow ray to a point on an emissive mesh stops this fraction of its length short, so
@@ -314,12 +316,35 @@ def compact(alive, idx, sample_id, live_id, orig, dirs, beta, eta, pdf, delta):
 
 
 @numba.njit(cache=True, inline="always")
+def _glow(a, e):
+    """An albedo channel a of a surface that also emits e: the emission added, capped at 1
+    (`light_aov`); a itself where it does not emit."""
+    return a if not e > 0.0 else min(a + e, 1.0)
+
+
+@numba.njit(cache=True, inline="always")
 def first_aov(materials, m, normal, d, beta):
     """(albedo, normal) AOVs of a vertex with a non-delta lobe (what a denoiser is guided
     by: through mirrors and glass, the surface seen in them): beta * MAT_COLOR (the
-    specular chain's throughput tints it) and the shading normal facing the ray."""
-    return (beta[0] * materials[m, MAT_COLOR], beta[1] * materials[m, MAT_COLOR + 1],
-            beta[2] * materials[m, MAT_COLOR + 2]), face_forward(normal, d)
+    specular chain's throughput tints it), plus beta * MAT_EMISSION capped at 1 where the
+    surface emits (`light_aov`), and the shading normal facing the ray."""
+    b0, b1, b2 = beta[0], beta[1], beta[2]
+    return (_glow(b0 * materials[m, MAT_COLOR], b0 * materials[m, MAT_EMISSION]),
+            _glow(b1 * materials[m, MAT_COLOR + 1], b1 * materials[m, MAT_EMISSION + 1]),
+            _glow(b2 * materials[m, MAT_COLOR + 2], b2 * materials[m, MAT_EMISSION + 2])), \
+        face_forward(normal, d)
+
+
+@numba.njit(cache=True, inline="always")
+def light_aov(lights, li, o, d, t, beta):
+    """(albedo, normal) AOVs of area light li met by ray o + t d before any non-delta
+    vertex (seen from the camera, or through mirrors and glass): its radiance times beta,
+    capped at 1, and its normal facing the ray. As Cycles' denoising albedo of emission:
+    the light stands out of a black background for the denoiser, which otherwise sees two
+    regions of albedo and normal 0 and blurs one into the other."""
+    le = _radiance(lights, li)
+    return (min(beta[0] * le[0], 1.0), min(beta[1] * le[1], 1.0), min(beta[2] * le[2], 1.0)), \
+        _light_normal(lights, li, o, d, t)
 
 
 @numba.njit(**_KERNEL)
@@ -336,5 +361,22 @@ def record_aovs(a, b, idx, obj, normal, dirs, materials, beta, sample_id, found,
         found[s] = True
         alb, n = first_aov(materials, m, load3(normal, r, 0), load3(dirs, r, 0),
                            load3(beta, r, 0))
+        store3(albedo, s, 0, alb)
+        store3(normal_out, s, 0, n)
+
+
+@numba.njit(**_KERNEL)
+def record_light_aovs(a, b, light, light_t, origins, dirs, lights, beta, sample_id, found,
+                      albedo, normal_out):
+    """Albedo and normal AOVs (`light_aov`) of rays a..b that end on an area light
+    (light[i] >= 0) before their path found a non-delta vertex."""
+    for i in range(a, b):
+        li = light[i]
+        s = sample_id[i]
+        if li < 0 or found[s]:
+            continue
+        found[s] = True
+        alb, n = light_aov(lights, li, load3(origins, i, 0), load3(dirs, i, 0), light_t[i],
+                           load3(beta, i, 0))
         store3(albedo, s, 0, alb)
         store3(normal_out, s, 0, n)
