@@ -79,8 +79,8 @@ def build_kernel(rec, order, nodes, work, wbox, bins, right, acc, kids, bin_coun
 
     ``rec`` and ``order`` (n,) are permuted together in place, so the binning and
     partition passes stream through memory instead of gathering; each node's box and
-    centroid box come from its parent's bins, so a node costs two passes (bin,
-    partition). ``nodes`` needs room for 2n - 1 rows.
+    centroid box come from its parent's bins, so a node costs four passes (binning on
+    each axis, partition). ``nodes`` needs room for 2n - 1 rows.
 
     The caller owns every array (a kernel that allocates makes numba import its array
     implementations when the cached kernel loads: 25 ms of CPU per process, measured):
@@ -113,57 +113,60 @@ def build_kernel(rec, order, nodes, work, wbox, bins, right, acc, kids, bin_coun
         for j in range(6):
             nodes[node, BOX + j] = wbox[top, j]
         m = e - s
-        axis = 0
-        for j in range(1, 3):
-            if wbox[top, 9 + j] - wbox[top, 6 + j] > wbox[top, 9 + axis] - wbox[top, 6 + axis]:
-                axis = j
-        c0 = wbox[top, 6 + axis]
-        extent = wbox[top, 9 + axis] - c0
         split = -1  # bins left of the chosen plane, or -1 for "no split"
         mid = s
-        if m > MIN_SPLIT and extent > 0.0:
-            nbins = min(BINS, m + 2)  # small nodes: fewer bins, less per-node overhead
-            scale = nbins * (1.0 - 1e-12) / extent
-            for q in range(nbins):
-                bin_count[q] = 0
-                _empty(bins, q)
-            for k in range(s, e):
-                q = min(nbins - 1, int((rec[k, axis] + rec[k, 3 + axis] - c0) * scale))
-                bin_count[q] += 1
-                _grow(bins, q, rec, k)
-            _empty(acc, 0)
-            total = 0
-            for q in range(nbins - 1, 0, -1):
-                _merge(acc, 0, bins, q)
-                total += bin_count[q]
-                right_count[q] = total
-                _empty(right, q)
-                _merge(right, q, acc, 0)
-            _empty(acc, 0)
-            total = 0
-            best = np.inf
-            for q in range(nbins - 1):
-                _merge(acc, 0, bins, q)
-                total += bin_count[q]
-                if total == 0 or right_count[q + 1] == 0:
+        axis, c0, scale, nbins = 0, 0.0, 0.0, 1
+        best = np.inf
+        if m > MIN_SPLIT:
+            # every axis with extent, not only the longest: a scene's few large flat
+            # triangles (a floor) overlap every x or z plane, only a y plane frees them
+            for ax in range(3):
+                lo_c = wbox[top, 6 + ax]
+                extent = wbox[top, 9 + ax] - lo_c
+                if not extent > 0.0:
                     continue
-                r = q + 1
-                cost = total * _half_area(acc[0, 0], acc[0, 1], acc[0, 2], acc[0, 3],
-                                          acc[0, 4], acc[0, 5]) \
-                    + right_count[r] * _half_area(right[r, 0], right[r, 1], right[r, 2],
-                                                  right[r, 3], right[r, 4], right[r, 5])
-                if cost < best:
-                    best, split = cost, r
-                    _empty(kids, 0)
-                    _merge(kids, 0, acc, 0)
+                nb = min(BINS, m + 2)  # small nodes: fewer bins, less per-node overhead
+                sc = nb * (1.0 - 1e-12) / extent
+                for q in range(nb):
+                    bin_count[q] = 0
+                    _empty(bins, q)
+                for k in range(s, e):
+                    q = min(nb - 1, int((rec[k, ax] + rec[k, 3 + ax] - lo_c) * sc))
+                    bin_count[q] += 1
+                    _grow(bins, q, rec, k)
+                _empty(acc, 0)
+                total = 0
+                for q in range(nb - 1, 0, -1):
+                    _merge(acc, 0, bins, q)
+                    total += bin_count[q]
+                    right_count[q] = total
+                    _empty(right, q)
+                    _merge(right, q, acc, 0)
+                _empty(acc, 0)
+                total = 0
+                for q in range(nb - 1):
+                    _merge(acc, 0, bins, q)
+                    total += bin_count[q]
+                    if total == 0 or right_count[q + 1] == 0:
+                        continue
+                    r = q + 1
+                    cost = total * _half_area(acc[0, 0], acc[0, 1], acc[0, 2], acc[0, 3],
+                                              acc[0, 4], acc[0, 5]) \
+                        + right_count[r] * _half_area(right[r, 0], right[r, 1], right[r, 2],
+                                                      right[r, 3], right[r, 4], right[r, 5])
+                    if cost < best:
+                        best, split = cost, r
+                        axis, c0, scale, nbins = ax, lo_c, sc, nb
+                        _empty(kids, 0)
+                        _merge(kids, 0, acc, 0)
+                        _empty(kids, 1)
+                        _merge(kids, 1, right, r)
             area = _half_area(wbox[top, 0], wbox[top, 1], wbox[top, 2], wbox[top, 3],
                               wbox[top, 4], wbox[top, 5])
             if split > 0 and m <= MAX_LEAF and area > 0.0 and \
                     _C_TRAVERSE + _C_PRIM * best / area >= _C_PRIM * m:
                 split = -1  # a leaf is cheaper
             elif split > 0:
-                _empty(kids, 1)
-                _merge(kids, 1, right, split)
                 i, j = s, e - 1
                 while i <= j:
                     if min(nbins - 1, int((rec[i, axis] + rec[i, 3 + axis] - c0) * scale)) < split:
