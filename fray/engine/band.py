@@ -28,6 +28,20 @@ class Band:
     # per-sample AOVs (name -> (n_samples, 3)) an integrator computes itself; the driver
     # averages them into pixels in place of its first-hit ones of that name
     aovs: dict = field(default_factory=dict)
+    # arrays the bands of one render reuse (`buffer`); the driver passes one dict to all
+    buffers: dict = field(default_factory=dict)
+
+    def buffer(self, name: str, shape: tuple, dtype=np.float64) -> np.ndarray:
+        """An uninitialised array of `shape` under `name`, reused by the next band of
+        the same render: the first rows of one kept buffer (a C-contiguous view, so
+        the kernels see one type). A render's first bands had each faulted in ~13 MB
+        of fresh pages (27k page faults in a process's first 640x480 x 4 spp render,
+        11k in the next). Only for arrays the band is done with when it ends."""
+        buf = self.buffers.get(name)
+        if buf is None or buf.shape[0] < shape[0] or buf.shape[1:] != tuple(shape[1:]) \
+                or buf.dtype != dtype:
+            buf = self.buffers[name] = np.empty(shape, dtype)
+        return buf[:shape[0]]
 
     @property
     def n_samples(self) -> int:

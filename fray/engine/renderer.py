@@ -86,7 +86,7 @@ def render_band(band: Band, integrator, width, height, grid=0, sampler=INDEPENDE
     tan_half = np.tan(np.radians(camera.fov) / 2)
     n = band.n_samples
     origins = np.broadcast_to(np.asarray(eye, dtype=np.float64), (n, 3))  # read-only view
-    dirs = np.empty((n, 3))
+    dirs = band.buffer("dirs", (n, 3))
     if grid:
         band.each(strata_rays, n, right, up, fwd, tan_half, width, height, band.pixels,
                   grid, band.seed, dirs)
@@ -144,11 +144,12 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     done_rows = 0
     counts = None
     interrupted = False
+    buffers = {}  # reused by every band (`Band.buffer`)
     try:
         for r0 in range(0, th, rows_per_band):
             r1 = min(th, r0 + rows_per_band)
             local = np.arange(r0 * tw, r1 * tw, dtype=np.int64)
-            band = Band(built, scene, image_pixels(local), spp, seed, stats)
+            band = Band(built, scene, image_pixels(local), spp, seed, stats, buffers=buffers)
             rad, first = render_band(band, shade, width, height, sampler=sampler_code)
             band.each(pixel_means_kernel, len(local), rad, spp, r0 * tw, beauty)
             band.each(first_hit_aovs, len(local), local, spp, first.obj, first.t,

@@ -101,6 +101,11 @@ def _tables(built) -> _Tables:
     return tables
 
 
+def _filled(buf, values):
+    buf[...] = values
+    return buf
+
+
 def radiance(band, origins, dirs, first, shared):
     """(radiance (n, 3), camera hits) of the band's n camera rays, as `path.radiance`:
     `first` their closest hits (`tracer.Hits`), or None to trace them here too (the
@@ -112,13 +117,17 @@ def radiance(band, origins, dirs, first, shared):
     built, scene = band.built, band.scene
     tb = _tables(built)
     n = len(dirs)
-    rad = np.empty((n, 3))
-    origins = np.ascontiguousarray(origins)
+    rad = band.buffer("radiance", (n, 3))  # the band's buffers: see `Band.buffer`
+    if not origins.flags.c_contiguous:  # the driver's broadcast eye
+        origins = _filled(band.buffer("origins", (n, 3)), origins)
     dirs = np.ascontiguousarray(dirs)
     camera = first is None
     if camera:
-        first = Hits(np.empty(n), np.empty(n, np.int32), np.empty((n, 3)), np.empty((n, 3)),
-                     np.empty((n, 3)), np.zeros((n, 2)), np.empty(n))
+        first = Hits(*(band.buffer(f"hits.{k}", shape, dtype) for k, shape, dtype in (
+            ("t", (n,), np.float64), ("obj", (n,), np.int32), ("position", (n, 3), np.float64),
+            ("normal", (n, 3), np.float64), ("geo_normal", (n, 3), np.float64),
+            ("uv", (n, 2), np.float64), ("offset", (n,), np.float64))))
+        first.uv.fill(0.0)  # the path integrator has no uv (no textures on this route)
     hits = [np.ascontiguousarray(x) for x in (first.t, first.obj, first.position,
                                               first.normal, first.geo_normal, first.offset)]
     s = shared

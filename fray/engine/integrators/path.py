@@ -160,7 +160,9 @@ class _Shared:
         self.cdf, self.pick = choice if choice is not None else (
             np.ones(1), np.zeros(max(1, len(self.lights))))
         self.roulette_depth = ROULETTE_DEPTH
-        self.albedo, self.normal = np.zeros((n, 3)), np.zeros((n, 3))
+        self.albedo, self.normal = band.buffer("albedo", (n, 3)), band.buffer("normal", (n, 3))
+        self.albedo.fill(0.0)  # zero where a path has no non-delta vertex
+        self.normal.fill(0.0)
         band.aovs.update(albedo=self.albedo, normal=self.normal)
 
 
