@@ -37,14 +37,14 @@ _BOX_PAD = 1e-12
 _NO_ROWS = np.zeros(0, np.int64)
 
 
-def _build(rec, order, nodes, pending: int = 64) -> tuple[int, int]:
+def _build(rec, order, nodes, all_axes: bool, pending: int = 64) -> tuple[int, int]:
     """`build_kernel` with its stack and scratch: (nodes made, depth). The stack of
     ``pending`` nodes doubles whenever the tree needs more (deep, lopsided trees)."""
     work, wbox = np.empty((pending, 4), np.int64), np.empty((pending, 12))
     scratch = (np.empty((BINS, 12)), np.empty((BINS, 12)), np.empty((1, 12)),
                np.empty((2, 12)), np.empty(BINS, np.int64), np.empty(BINS, np.int64))
     state = np.zeros(3, np.int64)
-    while not build_kernel(rec, order, nodes, work, wbox, *scratch, state):
+    while not build_kernel(rec, order, nodes, work, wbox, *scratch, state, all_axes):
         work = np.concatenate([work, np.empty_like(work)])
         wbox = np.concatenate([wbox, np.empty_like(wbox)])
     return int(state[1]), int(state[2])
@@ -55,9 +55,12 @@ class BVH:
 
     ``order`` lists the boxes in leaf order; ``nodes`` (m, NODE) the tree (see
     `bvh_kernels`), with `boxes`, `child` and `count` as views; ``depth`` the longest
-    root-leaf path, which sizes the traversal stacks."""
+    root-leaf path, which sizes the traversal stacks. ``all_axes`` splits each node on
+    the best of the three axes, not only its longest (`bvh_kernels.build_kernel`): a
+    better tree where large flat boxes overlap every plane of the longest axis, for
+    ~1.8x the build (1M spheres 0.58 -> 1.02 s CPU, measured)."""
 
-    def __init__(self, lo, hi) -> None:
+    def __init__(self, lo, hi, all_axes: bool = False) -> None:
         lo = np.ascontiguousarray(lo, dtype=np.float64)
         hi = np.ascontiguousarray(hi, dtype=np.float64)
         if lo.shape != hi.shape or lo.ndim != 2 or lo.shape[1] != 3:
@@ -68,7 +71,8 @@ class BVH:
         self.order = np.arange(n, dtype=np.int64)
         slots = max(1, 2 * n - 1)
         nodes = np.empty((slots, NODE))
-        m, self.depth = _build(np.concatenate([lo, hi], axis=1), self.order, nodes)
+        m, self.depth = _build(np.concatenate([lo, hi], axis=1), self.order, nodes,
+                               bool(all_axes))
         self.nodes = nodes[:m]
 
     def stacks(self) -> tuple[np.ndarray, np.ndarray]:
@@ -117,10 +121,11 @@ class QuadricAccelerator:
     optional (m, 12) table of local -> world affine maps (row-major 3x4) that rows
     refer to by their XF column. ``map(work, n)`` runs ``work(a, b)`` over chunks
     covering range(n); by default an empty `MeshAccelerator`'s pool with ``threads``.
-    Bad rows raise ValueError naming the primitive's index.
+    Bad rows raise ValueError naming the primitive's index. ``all_axes``: see `BVH`.
     """
 
-    def __init__(self, prims, xforms=None, threads: int | None = None, map=None) -> None:
+    def __init__(self, prims, xforms=None, threads: int | None = None, map=None,
+                 all_axes: bool = False) -> None:
         prims = np.ascontiguousarray(prims, dtype=np.float64)
         if prims.ndim == 1 and prims.shape[0] == 0:
             prims = prims.reshape(0, ql.ROW)
@@ -156,7 +161,7 @@ class QuadricAccelerator:
             lo, hi = lo[idx_b], hi[idx_b]
         lo -= pad
         hi += pad
-        self._bvh = BVH(lo, hi)
+        self._bvh = BVH(lo, hi, all_axes)
         del lo, hi
         order = self._bvh.order if not len(idx_u) else \
             np.concatenate([idx_b[self._bvh.order], idx_u])

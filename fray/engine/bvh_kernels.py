@@ -74,13 +74,15 @@ def _merge(dst, a, src, b):  # pragma: no cover
 
 @njit(**_OPTS)
 def build_kernel(rec, order, nodes, work, wbox, bins, right, acc, kids, bin_count,
-                 right_count, state):  # pragma: no cover
-    """Build the tree over records ``rec`` (n, 6) = lo xyz, hi xyz of each box.
+                 right_count, state, all_axes):  # pragma: no cover
+    """Build the tree over records ``rec`` (n, 6) = lo xyz, hi xyz of each box, each
+    node split on its longest centroid axis or, with ``all_axes``, on the best of all
+    three (an axis with no centroid extent skipped; on equal costs the longest wins).
 
     ``rec`` and ``order`` (n,) are permuted together in place, so the binning and
     partition passes stream through memory instead of gathering; each node's box and
-    centroid box come from its parent's bins, so a node costs four passes (binning on
-    each axis, partition). ``nodes`` needs room for 2n - 1 rows.
+    centroid box come from its parent's bins, so a node costs two passes (bin,
+    partition; four with ``all_axes``). ``nodes`` needs room for 2n - 1 rows.
 
     The caller owns every array (a kernel that allocates makes numba import its array
     implementations when the cached kernel loads: 25 ms of CPU per process, measured):
@@ -118,9 +120,13 @@ def build_kernel(rec, order, nodes, work, wbox, bins, right, acc, kids, bin_coun
         axis, c0, scale, nbins = 0, 0.0, 0.0, 1
         best = np.inf
         if m > MIN_SPLIT:
-            # every axis with extent, not only the longest: a scene's few large flat
-            # triangles (a floor) overlap every x or z plane, only a y plane frees them
-            for ax in range(3):
+            longest = 0
+            for j in range(1, 3):
+                if wbox[top, 9 + j] - wbox[top, 6 + j] > \
+                        wbox[top, 9 + longest] - wbox[top, 6 + longest]:
+                    longest = j
+            for j in range(3 if all_axes else 1):
+                ax = (longest + j) % 3
                 lo_c = wbox[top, 6 + ax]
                 extent = wbox[top, 9 + ax] - lo_c
                 if not extent > 0.0:

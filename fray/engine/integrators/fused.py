@@ -68,9 +68,11 @@ class _Tables:
                 rows.append(ql.triangles(v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]))
                 ids.append(np.full(len(f), oid, np.int64))
                 normals.append(np.concatenate([vn[f[:, 0]], vn[f[:, 1]], vn[f[:, 2]]], axis=1))
+            # split on every axis: a mesh's large flat triangles (a floor, walls) overlap
+            # every plane of the longest axis, and its tree is small (MAX_TRIANGLES)
             acc = QuadricAccelerator(np.concatenate(rows),
                                      qacc.xforms if qacc is not None else None,
-                                     map=built.accelerator.map)
+                                     map=built.accelerator.map, all_axes=True)
             objects = np.concatenate(ids)
         self.bvh = acc.bvh
         self.nodes, self.prims, self.inv, self.n_bvh, order = acc.tables
