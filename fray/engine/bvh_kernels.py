@@ -77,7 +77,10 @@ def build_kernel(rec, order, nodes, work, wbox, bins, right, acc, kids, bin_coun
                  right_count, state, all_axes):  # pragma: no cover
     """Build the tree over records ``rec`` (n, 6) = lo xyz, hi xyz of each box, each
     node split on its longest centroid axis or, with ``all_axes``, on the best of all
-    three (an axis with no centroid extent skipped; on equal costs the longest wins).
+    three (an axis with no centroid extent skipped; on equal costs the longest wins),
+    and then also a node of MIN_SPLIT or fewer primitives only where the SAH says a
+    leaf is cheaper (two spheres in one leaf cost two sphere tests per ray entering
+    their common box, more than two box tests).
 
     ``rec`` and ``order`` (n,) are permuted together in place, so the binning and
     partition passes stream through memory instead of gathering; each node's box and
@@ -115,11 +118,12 @@ def build_kernel(rec, order, nodes, work, wbox, bins, right, acc, kids, bin_coun
         for j in range(6):
             nodes[node, BOX + j] = wbox[top, j]
         m = e - s
+        min_split = 1 if all_axes else MIN_SPLIT
         split = -1  # bins left of the chosen plane, or -1 for "no split"
         mid = s
         axis, c0, scale, nbins = 0, 0.0, 0.0, 1
         best = np.inf
-        if m > MIN_SPLIT:
+        if m > min_split:
             longest = 0
             for j in range(1, 3):
                 if wbox[top, 9 + j] - wbox[top, 6 + j] > \
@@ -193,7 +197,7 @@ def build_kernel(rec, order, nodes, work, wbox, bins, right, acc, kids, bin_coun
                 _grow(kids, 0, rec, k)
             for k in range(mid, e):
                 _grow(kids, 1, rec, k)
-        if split < 0 or m <= MIN_SPLIT:
+        if split < 0 or m <= min_split:
             nodes[node, CHILD] = s
             nodes[node, COUNT] = m
             continue
