@@ -37,7 +37,7 @@ _BOX_PAD = 1e-12
 _NO_ROWS = np.zeros(0, np.int64)
 
 
-def _build(rec, order, nodes, all_axes: bool, pending: int = 64) -> tuple[int, int]:
+def _build(rec, order, nodes, all_axes: bool = False, pending: int = 64) -> tuple[int, int]:
     """`build_kernel` with its stack and scratch: (nodes made, depth). The stack of
     ``pending`` nodes doubles whenever the tree needs more (deep, lopsided trees)."""
     work, wbox = np.empty((pending, 4), np.int64), np.empty((pending, 12))

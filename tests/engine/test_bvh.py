@@ -12,7 +12,7 @@ from fray.engine import quadric_layout as ql
 from fray.engine.bvh import BVH, QuadricAccelerator, _build
 from fray.engine.bvh_kernels import NODE
 from fray.engine.embree import MeshAccelerator
-from fray.engine.quadric_kernels import brute_force_kernel
+from fray.engine.quadric_kernels import bounds_kernel, brute_force_kernel
 from fray.geometry.primitives import cone as cone_mesh
 
 
@@ -51,11 +51,11 @@ def brute(rows, xforms, o, d, tmax):
     return t, prim
 
 
-@pytest.mark.parametrize("seed", [0, 1])
-def test_closest_hit_equals_brute_force_and_occlusion_agrees(seed):
+@pytest.mark.parametrize("seed, all_axes", [(0, False), (1, False), (2, True)])
+def test_closest_hit_equals_brute_force_and_occlusion_agrees(seed, all_axes):
     rng = np.random.default_rng(seed)
     rows, xforms = random_scene(rng, 3000)
-    acc = QuadricAccelerator(rows, xforms, threads=2)
+    acc = QuadricAccelerator(rows, xforms, threads=2, all_axes=all_axes)
     m = 4000
     o = rng.uniform(-14, 14, (m, 3))
     d = rng.normal(size=(m, 3)) * rng.uniform(0.1, 3, (m, 1))
@@ -74,11 +74,12 @@ def test_closest_hit_equals_brute_force_and_occlusion_agrees(seed):
     assert not acc.occluded(o, d, short)[hit].any()
 
 
-def test_tree_is_well_formed():
+@pytest.mark.parametrize("all_axes", [False, True])
+def test_tree_is_well_formed(all_axes):
     rng = np.random.default_rng(2)
     c = rng.uniform(-1, 1, (5000, 3))
     lo, hi = c - rng.uniform(0, 0.05, (5000, 3)), c + rng.uniform(0, 0.05, (5000, 3))
-    b = BVH(lo, hi)
+    b = BVH(lo, hi, all_axes)
     assert sorted(b.order) == list(range(5000))
     covered = np.zeros(5000, int)
     stack, depth = [(0, 1)], 0
@@ -96,6 +97,47 @@ def test_tree_is_well_formed():
                 stack.append((ch, dep + 1))
     assert (covered == 1).all() and depth == b.depth
     assert b.depth < 40
+
+
+def _leaf_depths(b):
+    """{primitive: depth of its leaf (root 0)} of BVH b."""
+    out, stack = {}, [(0, 0)]
+    while stack:
+        k, dep = stack.pop()
+        if b.count[k]:
+            for i in b.order[b.child[k]:b.child[k] + b.count[k]]:
+                out[int(i)] = dep
+        else:
+            stack += [(b.child[k], dep + 1), (b.child[k] + 1, dep + 1)]
+    return out
+
+
+def test_all_axes_frees_a_floor_of_two_large_triangles():
+    """bench/vs_mitsuba.py's twin: a 20 x 20 floor of two triangles under three spheres.
+    The floor's boxes overlap every x plane (the longest centroid axis): split on x
+    alone, the floor sits 3 levels down and every ray passes 3 node pairs to reach it;
+    the y plane puts it in a leaf below the root, each sphere in a leaf of its own."""
+    v = np.array([[-10, 0, -10], [10, 0, -10], [10, 0, 10], [-10, 0, 10]], float)
+    tri = ql.triangles(v[[0, 0]], v[[2, 3]], v[[1, 2]])
+    balls = ql.spheres([[-1.3, 0.5, 0.0], [0.0, 0.7, -0.5], [1.3, 0.5, 0.3]], [0.5, 0.7, 0.5])
+    rows = np.concatenate([tri, balls])
+    lo, hi = np.empty((5, 3)), np.empty((5, 3))
+    bounds_kernel(rows, np.zeros((0, 12)), lo, hi)
+    assert _leaf_depths(BVH(lo, hi))[0] == 3
+    b = BVH(lo, hi, all_axes=True)
+    depths = _leaf_depths(b)
+    assert depths[0] == depths[1] == 1 and sorted(depths[k] for k in (2, 3, 4)) == [2, 3, 3]
+    assert sorted(b.count[b.count > 0]) == [1, 1, 1, 2]
+    acc = QuadricAccelerator(rows, all_axes=True, threads=1)  # and it traces as before
+    rng = np.random.default_rng(3)
+    o = rng.uniform(-3, 3, (2000, 3)) + [0, 3, 0]
+    d = rng.normal(size=(2000, 3))
+    tmax = np.full(2000, np.inf)
+    t, prim, _ = acc.intersect(o, d, tmax)
+    want_t, want_prim = brute(rows, np.zeros((0, 12)), o, d, tmax)
+    np.testing.assert_array_equal(t, want_t)
+    np.testing.assert_array_equal(prim, want_prim)
+    assert (prim == 0).any() and (prim >= 2).any()
 
 
 def test_build_resumes_when_its_stack_is_full():
