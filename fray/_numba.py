@@ -1,7 +1,8 @@
 """numba steered for a short start-up: imported without scipy or yaml (importlib.metadata
 deferred, its entry-point scan made only where an extension may exist), cached kernels
 loaded without its compile registries or their linking bitcode, each cache folder
-probed once, its runtime loaded from a cache on a thread. `steer()` runs once, from
+probed once, its runtime loaded from a cache on a thread; fray's kernels stamped by
+every fray module they import (`fray._cache_stamps`). `steer()` runs once, from
 `import fray`, after the environment is set. See docs/architecture.md, "Process
 start-up"."""
 
@@ -303,8 +304,12 @@ def _runtime_in_background():
 
 
 def steer():
-    """All of the above, once, before any fray kernel module is imported."""
+    """All of the above, once, before any fray kernel module is imported; and fray's
+    cache stamps, which follow a kernel's imports across files (fray._cache_stamps)."""
     _import_numba_lean()
+    from . import _cache_stamps
+
+    _cache_stamps.register()
     _load_cached_kernels_lean()
     _link_bitcode_on_demand()
     _probe_cache_folders_once()
