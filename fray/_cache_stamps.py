@@ -13,6 +13,7 @@ See docs/architecture.md, "Process start-up".
 """
 
 import ast
+import functools
 import hashlib
 import os
 import pickle
@@ -70,13 +71,14 @@ class _Sources:
 
     def __init__(self):
         self._known = None  # relative path -> (mtime_ns, size, digest, imports)
+        self._read = {}  # the entries of _known this process read from the sources
         self._checked = {}  # module -> (digest, imports), None where it has no file
         self._stamps = {}  # module -> stamp
-        self._changed = False
 
     def _file(self):
+        """Under NUMBA_CACHE_DIR, else in fray's __pycache__, with numba's entries."""
         if not config.CACHE_DIR:
-            return None
+            return os.path.join(_ROOT, "__pycache__", f"fray-sources-{_FORMAT}.pkl")
         name = hashlib.sha256(f"{_ROOT}\0{_FORMAT}".encode()).hexdigest()[:24] + ".pkl"
         return os.path.join(config.CACHE_DIR, "fray-sources", name)
 
@@ -89,16 +91,18 @@ class _Sources:
             return {}
 
     def _save(self):
+        """Add the entries read to the file, as other processes left it meanwhile."""
         path = self._file()
-        if not self._changed or path is None:
+        if not self._read:
             return
-        self._changed = False
+        known = {**self._load(), **self._read}
+        self._read = {}
         temp = None
         try:  # written whole, then renamed: a reader never sees part of it
             os.makedirs(os.path.dirname(path), exist_ok=True)
             with tempfile.NamedTemporaryFile(dir=os.path.dirname(path), delete=False) as f:
                 temp = f.name
-                pickle.dump(self._known, f)
+                pickle.dump(known, f)
             os.replace(temp, path)
         except Exception:  # unwritable: the next process reads the sources again
             if temp is not None and os.path.exists(temp):
@@ -123,8 +127,7 @@ class _Sources:
                     is_package = rel.endswith("__init__.py")
                     entry = (hashlib.sha256(source).digest(),
                              _fray_imports(source, module, is_package))
-                    self._known[rel] = (st.st_mtime_ns, st.st_size, *entry)
-                    self._changed = True
+                    self._known[rel] = self._read[rel] = (st.st_mtime_ns, st.st_size, *entry)
                 break
             except OSError:
                 continue
@@ -154,6 +157,7 @@ class _Sources:
 _SOURCES = _Sources()
 
 
+@functools.cache
 def _module_of(py_file):
     """fray's module name for a file under _ROOT (whatever name it was imported as)."""
     rel = os.path.relpath(os.path.abspath(py_file), _ROOT)
