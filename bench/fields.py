@@ -15,6 +15,10 @@ processes falls on all of them alike. Rows:
   cache), once: minutes on a loaded machine;
 - with `--render-only`, instead: the CPU seconds of `fray.render` alone (no start-up),
   in one warm process per checkout and scene, median of `--runs` renders, alternated.
+fray's processes cache their bytecode (a temporary PYTHONPYCACHEPREFIX per checkout), as
+a user's install has it (pip, `fray warmup`): where the environment sets
+PYTHONDONTWRITEBYTECODE=1 each process would otherwise compile fray's modules from
+source (~0.05-0.09 s). `--no-pyc` keeps the environment's setting.
 
 Run: `.venv/bin/python bench/fields.py [--before /work/main] [--runs 5] [--cold]`.
 """
@@ -74,11 +78,20 @@ def _has_aa(tree):
     return any("--aa" in f.read_text() for f in files)
 
 
-def commands(out, after, before):
+def _env(col, out, pyc):
+    """A fray column's environment: its own numba cache, and (pyc) its own bytecode cache."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": f"/tmp/numba-bench-{col}"}
+    if pyc:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = str(out / f"pyc-{col}")
+    return env
+
+
+def commands(out, after, before, pyc=True):
     """{row: {column: (cmd, env)}} of the table."""
     pov = shutil.which("povray")
     trees = {"fray": Path(after)} | ({"before": Path(before)} if before else {})
-    env = {k: {**os.environ, "NUMBA_CACHE_DIR": f"/tmp/numba-bench-{k}"} for k in trees}
+    env = {k: _env(k, out, pyc) for k in trees}
     rows = {}
     for name in ("screw", "blend"):
         for aa in (False, True):
@@ -148,11 +161,13 @@ def main():
     ap.add_argument("--cold", action="store_true", help="also time a first run")
     ap.add_argument("--render-only", action="store_true",
                     help="only the render's own CPU, in-process (no start-up)")
+    ap.add_argument("--no-pyc", action="store_true",
+                    help="fray's processes keep the environment's bytecode setting")
     args = ap.parse_args()
     if args.render_only:
         return render_only(args.after, args.before, args.runs)
     out = Path(tempfile.mkdtemp())
-    rows = commands(out, args.after, args.before)
+    rows = commands(out, args.after, args.before, pyc=not args.no_pyc)
     times = {(r, c): [] for r, cols in rows.items() for c in cols}
     for run in range(args.runs + 1):  # run 0 warms the numba caches, not timed
         for r, cols in rows.items():
@@ -163,7 +178,7 @@ def main():
                 if run:
                     times[r, c].append(t)
     print(f"median of {args.runs} alternating runs; CPU s (wall s); load average "
-          f"{os.getloadavg()[0]:.1f} at the end")
+          f"{os.getloadavg()[0]:.1f} at the end; fray bytecode cached: {not args.no_pyc}")
     cols = ["fray", "before", "POV-Ray"]
     print(f"{'target':10s}" + "".join(f"{c:>16s}" for c in cols) +
           f"{'fray/POV cpu':>14s}{'fray/before':>13s}  goal")
