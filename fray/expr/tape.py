@@ -45,8 +45,8 @@ def _sincos_pairs(order, index) -> dict[int, int]:
     for i, n in enumerate(order):
         if n.op in ("sin", "cos"):
             arg = index[id(n.args[0])]
-            other = first.get(("cos" if n.op == "sin" else "sin", arg))
-            if other is not None and other not in pairs.values():
+            other = first.pop(("cos" if n.op == "sin" else "sin", arg), None)
+            if other is not None:  # popped: each node joins at most one pair
                 pairs[i] = other
             else:
                 first.setdefault((n.op, arg), i)
