@@ -103,11 +103,6 @@ def _tables(built) -> _Tables:
     return tables
 
 
-def _filled(buf, values):
-    buf[...] = values
-    return buf
-
-
 def radiance(band, origins, dirs, first, shared):
     """(radiance (n, 3), camera hits) of the band's n camera rays, as `path.radiance`:
     `first` their closest hits (`tracer.Hits`), or None to trace them here too (the
@@ -121,7 +116,9 @@ def radiance(band, origins, dirs, first, shared):
     n = len(dirs)
     rad = band.buffer("radiance", (n, 3))  # the band's buffers: see `Band.buffer`
     if not origins.flags.c_contiguous:  # the driver's broadcast eye
-        origins = _filled(band.buffer("origins", (n, 3)), origins)
+        buf = band.buffer("origins", (n, 3))
+        np.copyto(buf, origins)
+        origins = buf
     dirs = np.ascontiguousarray(dirs)
     camera = first is None
     if camera:
