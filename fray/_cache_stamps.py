@@ -18,9 +18,10 @@ import hashlib
 import os
 import pickle
 import sys
-import tempfile
 
 from numba.core import caching, config
+
+from .io.atomic import atomic_write
 
 _ROOT = os.path.dirname(os.path.abspath(__file__))  # fray's package folder
 _PACKAGE = __name__.rpartition(".")[0]  # "fray"
@@ -97,16 +98,12 @@ class _Sources:
             return
         known = {**self._load(), **self._read}
         self._read = {}
-        temp = None
         try:  # written whole, then renamed: a reader never sees part of it
             os.makedirs(os.path.dirname(path), exist_ok=True)
-            with tempfile.NamedTemporaryFile(dir=os.path.dirname(path), delete=False) as f:
-                temp = f.name
+            with atomic_write(path) as temp, open(temp, "wb") as f:
                 pickle.dump(known, f)
-            os.replace(temp, path)
         except Exception:  # unwritable: the next process reads the sources again
-            if temp is not None and os.path.exists(temp):
-                os.remove(temp)
+            pass
 
     def _entry(self, module):
         if module in self._checked:

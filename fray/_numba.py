@@ -238,12 +238,13 @@ def _runtime_from_cache():
     is compiled again and rewritten. No cache folder (NUMBA_CACHE_DIR empty): numba's way."""
     import hashlib
     import pickle
-    import tempfile
 
     import llvmlite
     import numba
     from numba.core import config
     from numba.core.runtime import nrtdynmod
+
+    from .io.atomic import atomic_write
 
     full_compile = nrtdynmod.compile_nrt_functions
 
@@ -264,16 +265,12 @@ def _runtime_from_cache():
         library.enable_object_caching()
         library.add_ir_module(ir_module)
         library.finalize()
-        temp = None
         try:  # written whole, then renamed: a reader never sees part of it
             os.makedirs(folder, exist_ok=True)
-            with tempfile.NamedTemporaryFile(dir=folder, delete=False) as f:
-                temp = f.name
+            with atomic_write(path) as temp, open(temp, "wb") as f:
                 pickle.dump(library.serialize_using_object_code(), f)
-            os.replace(temp, path)
         except Exception:  # an unwritable cache: numba's own caches fail alike
-            if temp is not None and os.path.exists(temp):
-                os.remove(temp)
+            pass
         return library
 
     compile_nrt_functions.__doc__ = full_compile.__doc__
