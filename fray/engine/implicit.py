@@ -74,7 +74,9 @@ class ImplicitSurface:
     def intersect(self, origins, dirs, tmax, stats: TraceStats | None = None, any_hit=False):
         """Distance to the first surface point along unit `dirs` before `tmax` (inf: none).
         `any_hit` (shadow rays): the first proven crossing is enough, so no false-position
-        steps; the distance is then the start of its bracket, at most eps short."""
+        steps; the distance is then only a proven-free prefix, no later than the first
+        crossing (the start of its bracket, or of a longer piece a point probe found
+        crossed: `implicit_kernels._probe_crossings`)."""
         n = len(origins)
         t_hit = np.full(n, np.inf)
         if n == 0:

@@ -20,6 +20,8 @@ step of it, for all the chunk's active rays at once:
 1. `_piece_boxes`      boxes of the rays' next pieces, enclosed by the interval tape;
 2. `_triage`           pieces proven free are accepted (`_accept`), short undecided
 3. `_mean_value_test`  ones get the mean-value form (`_midpoints` feed it);
+   `_probe_crossings`  any-hit rays on continuous fields: F at the undecided pieces'
+                       ends (`_probe_points`); an end past a crossing is a hit at once;
 4. `_halve_or_pick`    undecided pieces longer than eps shrink, others are kept;
 5. `_find_brackets`    F at the kept pieces' ends: a change of side is a bracket;
 6. `_secant_points`,   false position in every bracket, `refine` times,
@@ -54,6 +56,7 @@ from .implicit_state import (
     Tapes,
     Work,
     _accept,
+    _inside,
     _step,
     new_scratch,
 )
@@ -319,6 +322,56 @@ def _halve_or_pick(eps, guess, nund, lanes, work, lists):
 
 
 @_step
+def _probe_points(rays, s, eps, nund, lanes, lists, pts):
+    """Any-hit rays (see `_probe_crossings`): the end of each undecided piece longer than
+    eps whose ray has a proven side, as lane cand[k] and point pts[:, k].  Returns their
+    number."""
+    t, t_end, side = lanes.t, lanes.t_end, lanes.side
+    active, undecided, cand = lists.active, lists.undecided, lists.cand
+    nprobe = 0
+    for q in range(nund):
+        r = active[undecided[q]]
+        if side[r] != 0 and t_end[r] - t[r] > eps:
+            cand[nprobe] = r
+            nprobe += 1
+    _points_at(rays, s, t_end, cand, nprobe, pts)
+    return nprobe
+
+
+@_step
+def _probe_crossings(res, s, eps, nund, lanes, work, lists):
+    """A shortcut for any-hit rays: given F at the probed piece ends (`_probe_points`,
+    f_val in the same order), a defined value on the other side of the ray's last
+    proven piece proves a crossing in [t, t_end] (F is continuous there: only fields the
+    mean-value form may take come here), so the ray is HIT at once, at t: all of
+    [t0, t] is proven free, so t is no later than the first crossing (callers of an
+    any-hit query want to know whether the ray is blocked, and that nothing before t
+    is).  Without it the ray would halve down to eps pieces first (screw shadow rays:
+    23.7 steps per blocked ray), and a chord thinner than eps between two probes is
+    caught that the eps pieces step over.  The hit rays leave the undecided list
+    (compacted in place).  Returns the number left."""
+    t_hit, status = res.t_hit, res.status
+    t, t_end, side = lanes.t, lanes.t_end, lanes.side
+    active, undecided = lists.active, lists.undecided
+    f_val = work.f_val
+    k = 0
+    left = 0
+    for q in range(nund):
+        j = undecided[q]
+        r = active[j]
+        if side[r] != 0 and t_end[r] - t[r] > eps:
+            f = f_val[k]
+            k += 1
+            if f == f and _inside(f) != (side[r] < 0):
+                t_hit[s + r] = t[r]
+                status[s + r] = STATUS_HIT
+                continue
+        undecided[left] = j
+        left += 1
+    return left
+
+
+@_step
 def _compact(res, s, nact, active):
     """Keep the lanes still ACTIVE, in order.  Returns their number."""
     status = res.status
@@ -361,6 +414,7 @@ def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, 
     rest = index[4]  # active lanes left by the group test
     rest_lists = Lists(rest, lists.mvf, lists.undecided, cand)
     nact = _start_chunk(rays, res, s, m, first, lanes, active)
+    probe = refine == 0 and use_mvf  # any-hit on a continuous field
     steps = 0
     while nact > 0:
         steps += 1
@@ -386,6 +440,11 @@ def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, 
             run_points(code, consts, regs, pts, nmvf)
             nund = _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work,
                                     rest_lists)
+        if probe and nund > 0:
+            nprobe = _probe_points(rays, s, eps, nund, lanes, rest_lists, pts)
+            if nprobe > 0:
+                run_points(code, consts, regs, pts, nprobe)
+                nund = _probe_crossings(res, s, eps, nund, lanes, work, rest_lists)
         ncand = _halve_or_pick(eps, guess, nund, lanes, work, rest_lists)
         if ncand > 0:
             _points_at(rays, s, lanes.t, cand, ncand, pts)
@@ -440,8 +499,10 @@ def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, ma
     value_tape: F; grad_tape: its gradient, whose bound gives the mean-value form if
     `use_mvf` (only for continuous fields).  origins, dirs: (n, 3) contiguous; t0, t1:
     (n,); eps: pieces this short are tested for a sign change; refine: false-position
-    steps per bracket; max_steps: steps before a ray still marching gives up (each
-    active ray of a chunk takes one step per round, so this counts per ray); guess:
+    steps per bracket (0: any-hit, where `use_mvf` also turns on the point probes of
+    `_probe_crossings`, and t_hit is only no later than the first root); max_steps:
+    steps before a ray still marching gives up (each active ray of a chunk takes one
+    step per round, so this counts per ray); guess:
     shrink undecided pieces by `_shrink_share` (False: plain bisection, the reference
     path of the tests); first: the first piece of a ray is at most this long (rays
     that start on a surface: a long first piece there only shrinks back).  Returns t_hit (inf unless

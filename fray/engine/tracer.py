@@ -57,7 +57,7 @@ def _nearer_implicits(scene: BuiltScene, origins, dirs, tmax, t, obj, offset, st
     order, so a caller can fill in surface data (later masks override earlier ones).
     A `shadow` query needs no distance behind an opaque object: rays already stopped by
     one are not marched, and an opaque surface is asked only whether it is crossed
-    (any-hit: t is then its first proven crossing's bracket start, within eps)."""
+    (any-hit: t is then only known to be no later than its first crossing)."""
     won = []
     if not scene.implicits:
         return won

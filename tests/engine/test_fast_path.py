@@ -1,8 +1,8 @@
 """The marcher's fast path (mean-value steps, pieces shrunk by the enclosure's guess,
-short first pieces from inside the box, 4 Illinois steps, any-hit shadow queries)
-against the plain interval path (interval bisection only, 40 refinement steps) on
-random fields and rays: the same hits and misses, the same depth to the root
-tolerance."""
+short first pieces from inside the box, 4 Illinois steps, any-hit shadow queries and
+their point probes) against the plain interval path (interval bisection only, 40
+refinement steps) on random fields and rays: the same hits and misses, the same depth
+to the root tolerance."""
 
 import numpy as np
 from hypothesis import HealthCheck, given, settings
@@ -64,6 +64,6 @@ def test_fast_path_agrees_with_plain_intervals(seed):
     assert np.array_equal(np.isinf(t_fast), np.isinf(t_any))
     hit = np.isfinite(t_fast)
     assert np.all(np.abs(t_fast[hit] - t_plain[hit]) <= fast.eps)
-    # any-hit reports the start of the first bracket: at most eps before the root
+    # any-hit reports a t with [t0, t] proven free: no later than the first root (the
+    # start of its bracket, or of a longer piece a point probe found crossed)
     assert np.all(t_any[hit] <= t_fast[hit])
-    assert np.all(t_fast[hit] - t_any[hit] <= fast.eps)
