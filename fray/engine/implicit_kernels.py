@@ -322,19 +322,24 @@ def _halve_or_pick(eps, guess, nund, lanes, work, lists):
 
 
 @_step
+def _probed(lanes, r, eps):
+    """Whether lane r's undecided piece gets a point probe: longer than eps (shorter ones
+    are root candidates, whose ends are evaluated anyway) and after a proven piece."""
+    return lanes.side[r] != 0 and lanes.t_end[r] - lanes.t[r] > eps
+
+
+@_step
 def _probe_points(rays, s, eps, nund, lanes, lists, pts):
-    """Any-hit rays (see `_probe_crossings`): the end of each undecided piece longer than
-    eps whose ray has a proven side, as lane cand[k] and point pts[:, k].  Returns their
-    number."""
-    t, t_end, side = lanes.t, lanes.t_end, lanes.side
+    """Any-hit rays (see `_probe_crossings`): the end of each `_probed` undecided piece,
+    as lane cand[k] and point pts[:, k].  Returns their number."""
     active, undecided, cand = lists.active, lists.undecided, lists.cand
     nprobe = 0
     for q in range(nund):
         r = active[undecided[q]]
-        if side[r] != 0 and t_end[r] - t[r] > eps:
+        if _probed(lanes, r, eps):
             cand[nprobe] = r
             nprobe += 1
-    _points_at(rays, s, t_end, cand, nprobe, pts)
+    _points_at(rays, s, lanes.t_end, cand, nprobe, pts)
     return nprobe
 
 
@@ -351,7 +356,7 @@ def _probe_crossings(res, s, eps, nund, lanes, work, lists):
     caught that the eps pieces step over.  The hit rays leave the undecided list
     (compacted in place).  Returns the number left."""
     t_hit, status = res.t_hit, res.status
-    t, t_end, side = lanes.t, lanes.t_end, lanes.side
+    t, side = lanes.t, lanes.side
     active, undecided = lists.active, lists.undecided
     f_val = work.f_val
     k = 0
@@ -359,7 +364,7 @@ def _probe_crossings(res, s, eps, nund, lanes, work, lists):
     for q in range(nund):
         j = undecided[q]
         r = active[j]
-        if side[r] != 0 and t_end[r] - t[r] > eps:
+        if _probed(lanes, r, eps):
             f = f_val[k]
             k += 1
             if f == f and _inside(f) != (side[r] < 0):
