@@ -3,11 +3,16 @@
 After the first pass (one sample at each pixel centre), `refine` marks the pixels whose
 colour differs from one of their 8 neighbours' by more than a threshold (POV-Ray's +A
 colour distance |dR| + |dG| + |dB|, colours clipped to [0, 1]) and renders a stratified
-2 x 2 grid of jittered samples in each (level 1). A pixel refined at level L is refined
-again at level L + 1 with a 2^(L+1) x 2^(L+1) grid (4, 16, 64 ... new samples) while it
-still differs from a neighbour, or its own new samples spread by more than the threshold,
-up to `depth` levels (like POV-Ray's recursive method 2, +AM2 +R<depth>). A pixel's
-value is the mean of all its samples.
+2 x 2 grid of jittered samples in each (level 1). A pixel goes on to level L + 1 while
+it still differs from a neighbour or its own samples so far spread by more than the
+threshold, up to `depth` levels. Where its samples spread, an edge crosses it: it gets
+the finer 2^(L+1) x 2^(L+1) grid (16, 64 ... new samples). Where they agree and only a
+neighbour differs (an edge along its border, or a sliver the grid missed), it gets the
+previous grid again, with new jitter: as POV-Ray's recursive method 2 (+AM2) subdivides
+only where samples differ, this spends the fine grids where the edge is (screw 320x240,
+--aa 0.3, MAE against 64 spp: 0.64x the CPU of refining every such pixel to 4 x 4, error
+0.00046 against 0.00040; depth 3 0.57x, 0.00034 against 0.00032: bench/aa_quality.py).
+A pixel's value is the mean of all its samples.
 
 Which pixels are refined is decided on the whole image between levels, and the random
 numbers of level L are keyed by (level seed, pixel, sample), so the result depends on the
@@ -32,11 +37,14 @@ def level_seed(seed, level):
     return (int(seed) * 0x9E3779B97F4A7C15 + level * 0xBF58476D1CE4E5B9) % 2**63
 
 
-def _spread(rad, n):
-    """Per pixel of a level's (pixels * n, 3) radiance: sum over channels of the range of
-    its n samples' clipped colours."""
+def _clipped_range(rad, n, lo, hi):
+    """A level's (pixels * n, 3) radiance folded into the per-pixel minimum `lo` and
+    maximum `hi` (pixels, 3) of the clipped colours so far: (spread, lo, hi), spread =
+    sum(hi - lo)."""
     c = np.clip(rad.reshape(-1, n, 3), 0.0, 1.0)
-    return (c.max(axis=1) - c.min(axis=1)).sum(axis=1)
+    lo = np.minimum(lo, c.min(axis=1))
+    hi = np.maximum(hi, c.max(axis=1))
+    return (hi - lo).sum(axis=1), lo, hi
 
 
 def refine(built, scene, shade, trace, width, height, seed, stats, thresh, depth, beauty,
@@ -50,27 +58,34 @@ def refine(built, scene, shade, trace, width, height, seed, stats, thresh, depth
     each = built.accelerator.map
     each(lambda a, b: contrast(a, b, beauty, width, height, thresh, flag), n_pix, 1)
     sel = np.flatnonzero(flag)
+    lo = np.clip(beauty[sel], 0.0, 1.0)  # the pixel-centre sample's colour
+    hi = lo.copy()
+    edge = np.ones(len(sel), dtype=np.bool_)  # level 1: every flagged pixel, 2 x 2
     for level in range(1, depth + 1):
         if len(sel) == 0:
             break
-        grid = 2**level
-        n = grid * grid
         lseed = level_seed(seed, level)
         spread = np.empty(len(sel))
-        step = max(1, SAMPLES_PER_BAND // n)
-        for k0 in range(0, len(sel), step):
-            pixels = sel[k0:k0 + step]
-            band = Band(built, scene, pixels, n, lseed, stats)
-            rad, first = trace(band, shade, grid)
-            c = counts[pixels]
-            beauty[pixels] = (beauty[pixels] * c[:, None]
-                              + rad.reshape(-1, n, 3).sum(axis=1)) / (c + n)[:, None]
-            hits = (first.obj >= 0).reshape(-1, n).sum(axis=1)
-            alpha[pixels] = (alpha[pixels] * c + hits) / (c + n)
-            counts[pixels] = c + n
-            spread[k0:k0 + step] = _spread(rad, n)
+        for group, grid in ((np.flatnonzero(edge), 2**level),
+                            (np.flatnonzero(~edge), 2**(level - 1))):
+            n = grid * grid
+            step = max(1, SAMPLES_PER_BAND // n)
+            for k0 in range(0, len(group), step):
+                rows = group[k0:k0 + step]
+                pixels = sel[rows]
+                band = Band(built, scene, pixels, n, lseed, stats)
+                rad, first = trace(band, shade, grid)
+                c = counts[pixels]
+                beauty[pixels] = (beauty[pixels] * c[:, None]
+                                  + rad.reshape(-1, n, 3).sum(axis=1)) / (c + n)[:, None]
+                hits = (first.obj >= 0).reshape(-1, n).sum(axis=1)
+                alpha[pixels] = (alpha[pixels] * c + hits) / (c + n)
+                counts[pixels] = c + n
+                spread[rows], lo[rows], hi[rows] = _clipped_range(rad, n, lo[rows], hi[rows])
         if level == depth:
             break
         each(lambda a, b: contrast(a, b, beauty, width, height, thresh, flag), n_pix, 1)
-        sel = sel[flag[sel] | (spread > thresh)]
+        edge = spread > thresh
+        keep = edge | flag[sel]
+        sel, lo, hi, edge = sel[keep], lo[keep], hi[keep], edge[keep]
     return counts

@@ -22,9 +22,12 @@ def test_refines_edges_only_and_counts_samples(disc):
     img = fray.render(disc, W, H, aa=0.3, aa_depth=2)
     n = img["samples"]
     assert img.metadata["samples"] == int(n.sum())
-    assert set(np.unique(n)) <= {1, 5, 21}  # 1, + 2x2, + 4x4
+    assert set(np.unique(n)) <= {1, 5, 9, 21}  # 1, + 2x2, + 2x2 again or 4x4
     edge = (img["alpha"] > 0) & (img["alpha"] < 1)
     assert np.all(n[edge] > 1)
+    # the 4x4 grid only where the 2x2 one straddled the rim; pixels whose 5 samples
+    # agreed but whose neighbour differs get a second 2x2 (9 in all)
+    assert np.all(edge[n == 21]) and np.any(n == 21) and np.any(n == 9)
     base = fray.render(disc, W, H)
     b = base.beauty[..., 0]  # 0 or 1 at one sample per pixel
     pad = np.pad(b, 1, mode="edge")
