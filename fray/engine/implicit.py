@@ -51,6 +51,9 @@ class ImplicitSurface:
     # undecided and only shrinks back (replayed field150 march calls: 0.85 of the CPU;
     # screw 1.01; 8 / 16 / 64 eps: 0.88 / 0.86 / 0.89, screw 1.05 / 1.04 / 0.97)
     FIRST_PIECE = 32.0
+    # closest-hit rays of continuous fields try the monotone test (one root at most) on
+    # undecided pieces at most this many eps long (`implicit_monotone`); 0: never
+    MONOTONE_PIECE = 4096.0
 
     def __init__(self, expr, lo, hi, name="implicit"):
         self.name = name
@@ -95,6 +98,8 @@ class ImplicitSurface:
         # (camera rays) reach the surface head on, where it costs more than it saves
         # (render CPU, 640x480: screw -13%, blend -17%, field150 -24% without it there)
         starts_inside = t0[sel] <= tmin[sel]
+        monotone = (self.MONOTONE_PIECE * self.eps
+                    if self.continuous and not any_hit else 0.0)
         for use_mvf, first, part in (
                 (True, self.FIRST_PIECE * self.eps, sel[starts_inside]),
                 (True, np.inf, sel[~starts_inside & any_hit]),
@@ -108,7 +113,7 @@ class ImplicitSurface:
                                       np.ascontiguousarray(t0[part]),
                                       np.ascontiguousarray(t1[part]),
                                       self.eps, 0 if any_hit else self.REFINE, self.MAX_STEPS,
-                                      self.GUESS_STEPS, first)
+                                      self.GUESS_STEPS, first, monotone)
             t_hit[part] = th
             if stats is not None:
                 stats.add(self.name, len(part),

@@ -32,6 +32,13 @@ import numba
 import numpy as np
 
 from ..expr.kernels import CHUNK, run_intervals, run_points
+from .implicit_monotone import (
+    MAX_NARROW,
+    _monotone_pick,
+    _monotone_test,
+    _slope_range,
+    _wide_brackets,
+)
 from .implicit_roots import (
     Brackets,
     _find_brackets,
@@ -225,21 +232,8 @@ def _midpoints(rays, s, nmvf, lanes, work, lists):
 
 @_step
 def _slope_bound(dirs, glo, ghi, gouts, g, q):
-    """max |∇F·d| over slot q's box for ray g, from the gradient tape's enclosures
-    [glo, ghi] of each ∂F/∂x_a: interval arithmetic on Σ d_a ∂F/∂x_a, the sign of d_a
-    picking the bound."""
-    dl = 0.0
-    dh = 0.0
-    for a in range(3):
-        da = dirs[g, a]
-        gl = glo[gouts[a], q]
-        gh = ghi[gouts[a], q]
-        if da >= 0.0:
-            dl += da * gl
-            dh += da * gh
-        else:
-            dl += da * gh
-            dh += da * gl
+    """max |∇F·d| over slot q's box for ray g (`_slope_range`)."""
+    dl, dh = _slope_range(dirs, glo, ghi, gouts, g, q)
     return max(abs(dl), abs(dh))
 
 
@@ -333,7 +327,7 @@ def _compact(res, s, nact, active):
 
 @_step
 def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, max_steps,
-                 s, m):
+                 s, m, monotone):
     """March rays s..s+m-1 (m <= the scratch's width) to their first root, step by step;
     after max_steps steps, the rays still marching give up (LIMIT).  Every evaluation
     of the field is here, on views of one thread's scratch (see `implicit_state`)."""
@@ -387,6 +381,11 @@ def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, 
             nund = _mean_value_test(gouts, rays, res, s, nmvf, nund, lanes, work,
                                     rest_lists)
         ncand = _halve_or_pick(eps, guess, nund, lanes, work, rest_lists)
+        if monotone > 0.0 and nund > 0:  # pieces up to `monotone` long: one root at most?
+            nmono = _monotone_pick(monotone, eps, nund, lanes, work, rest_lists)
+            if nmono > 0:
+                run_intervals(gcode, gconsts, glo, ghi, mvf_lo, mvf_hi, nmono)
+                ncand = _monotone_test(gouts, rays, s, nmono, ncand, lanes, work, rest_lists)
         if ncand > 0:
             _points_at(rays, s, lanes.t, cand, ncand, pts)
             run_points(code, consts, regs, pts, ncand)
@@ -395,6 +394,13 @@ def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, 
             _points_at(rays, s, lanes.t_end, cand, ncand, pts)
             run_points(code, consts, regs, pts, ncand)
             nbr = _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand)
+            for _ in range(MAX_NARROW if monotone > 0.0 and nbr > 0 else 0):
+                nwide = _wide_brackets(eps, nbr, brackets, cand, lists.mvf)  # to eps first
+                if nwide == 0:
+                    break
+                _secant_points(rays, s, nwide, brackets, work, lists.mvf)
+                run_points(code, consts, regs, pts, nwide)
+                _update_brackets(nwide, brackets, work, lists.mvf)
             for _ in range(refine if nbr > 0 else 0):  # no interpreter call for no ray
                 _secant_points(rays, s, nbr, brackets, work, cand)
                 run_points(code, consts, regs, pts, nbr)
@@ -404,7 +410,8 @@ def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, 
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _march(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, max_steps):
+def _march(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, max_steps,
+           monotone=0.0):
     """`march` on the arrays, in chunks of the scratch's width, on as many threads as it
     has blocks (`new_scratch`: `numba.get_num_threads` in a kernel stops it from being
     cached).  Thread w takes
@@ -421,7 +428,7 @@ def _march(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, max_st
         for ci in range(w, nchunks, nw):
             s = ci * width
             _march_chunk(tapes, rays, res, mine, use_mvf, guess, eps, first, refine,
-                         max_steps, s, min(width, n - s))
+                         max_steps, s, min(width, n - s), monotone)
 
 
 def chunk_width(n, threads):
@@ -434,7 +441,7 @@ def chunk_width(n, threads):
 
 
 def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, max_steps,
-          guess=True, first=np.inf):
+          guess=True, first=np.inf, monotone=0.0):
     """Find the first root of the field along each ray inside [t0, t1].
 
     value_tape: F; grad_tape: its gradient, whose bound gives the mean-value form if
@@ -444,7 +451,9 @@ def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, ma
     active ray of a chunk takes one step per round, so this counts per ray); guess:
     shrink undecided pieces by `_shrink_share` (False: plain bisection, the reference
     path of the tests); first: the first piece of a ray is at most this long (rays
-    that start on a surface: a long first piece there only shrinks back).  Returns t_hit (inf unless
+    that start on a surface: a long first piece there only shrinks back); monotone:
+    undecided pieces at most this long try the monotone test (`implicit_monotone`;
+    0: never; only for continuous fields).  Returns t_hit (inf unless
     hit), status (HIT/MISS/LIMIT) and flags (FLAG_NAN where the field was undefined
     somewhere on the ray).
     """
@@ -456,5 +465,5 @@ def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, ma
                   grad_tape.outs)
     scratch = new_scratch(value_tape.nregs, grad_tape.nregs, chunk_width(n, nw), nw)
     _march(tapes, Rays(origins, dirs, t0, t1), res, scratch, use_mvf, guess, eps, first,
-           refine, max_steps)
+           refine, max_steps, monotone)
     return res

@@ -1,0 +1,99 @@
+"""numba: monotone pieces, the closest-hit marcher's short cut to a root.
+
+Near a surface the interval enclosure of F over a piece cannot exclude 0, so a ray
+halves its way down to eps (~12 levels on the screw's camera rays).  But a piece on
+which the directional derivative d·∇F keeps one sign (its enclosure, from the gradient
+tape over the piece's box, excludes 0) holds F strictly monotone, so at most one root:
+F's signs at its two ends decide it, like a candidate piece no longer than eps
+(`implicit_roots._find_brackets`).  The same sign: the piece is proven free (a proof,
+where an eps candidate is only a guess); a change: exactly one root, the ray's first,
+in a bracket longer than eps, which false position narrows to eps
+(`_wide_brackets`) before the usual `refine` steps, so the reported root has the
+tolerance of an eps bracket.  Valid only where the gradient tape encloses F's slopes:
+continuous fields (`ImplicitSurface.continuous`, as for the mean-value form).
+"""
+
+import numpy as np
+
+from .implicit_state import _step
+
+# at most this many false-position steps narrow one monotone bracket to eps (Illinois
+# converges superlinearly: a 2^12 eps bracket takes ~4; the cap only guards rounding)
+MAX_NARROW = 64
+
+
+@_step
+def _slope_range(dirs, glo, ghi, gouts, g, q):
+    """The enclosure [dl, dh] of ∇F·d over slot q's box for ray g, from the gradient
+    tape's enclosures [glo, ghi] of each ∂F/∂x_a: the sign of d_a picks the bound."""
+    dl = 0.0
+    dh = 0.0
+    for a in range(3):
+        da = dirs[g, a]
+        gl = glo[gouts[a], q]
+        gh = ghi[gouts[a], q]
+        if da >= 0.0:
+            dl += da * gl
+            dh += da * gh
+        else:
+            dl += da * gh
+            dh += da * gl
+    return dl, dh
+
+
+@_step
+def _monotone_pick(longest, eps, nund, lanes, work, lists):
+    """Undecided pieces longer than eps (`_halve_or_pick` left them to shrink) and at most
+    `longest` long go to the monotone test: slot q of `lists.mvf` holds the slot of
+    `lists.active`, and their boxes are copied to mvf_lo, mvf_hi for the gradient tape.
+    Returns their number."""
+    t, t_end = lanes.t, lanes.t_end
+    active, mono, undecided = lists.active, lists.mvf, lists.undecided
+    box_lo, box_hi, mvf_lo, mvf_hi = work.box_lo, work.box_hi, work.mvf_lo, work.mvf_hi
+    nmono = 0
+    for q in range(nund):
+        j = undecided[q]
+        r = active[j]
+        w = t_end[r] - t[r]
+        if w > eps and w <= longest:
+            mono[nmono] = j
+            for a in range(3):
+                mvf_lo[a, nmono] = box_lo[a, j]
+                mvf_hi[a, nmono] = box_hi[a, j]
+            nmono += 1
+    return nmono
+
+
+@_step
+def _monotone_test(gouts, rays, s, nmono, ncand, lanes, work, lists):
+    """Given the gradient tape's enclosures over the picked boxes: a piece whose ∇F·d
+    enclosure is finite and excludes 0 joins the candidates (appended to `lists.cand`
+    after the first ncand), its h set back to the whole piece (it was shrunk, and a
+    candidate the ray steps over keeps h).  The others stay shrunk, as today.  Returns
+    the number of candidates."""
+    dirs = rays.dirs
+    t, h, t_end = lanes.t, lanes.h, lanes.t_end
+    active, mono, cand = lists.active, lists.mvf, lists.cand
+    glo, ghi = work.glo, work.ghi
+    for q in range(nmono):
+        r = active[mono[q]]
+        dl, dh = _slope_range(dirs, glo, ghi, gouts, s + r, q)
+        if dl == dl and dh == dh and (dl > 0.0 or dh < 0.0) and -np.inf < dl and dh < np.inf:
+            h[r] = t_end[r] - t[r]
+            cand[ncand] = r
+            ncand += 1
+    return ncand
+
+
+@_step
+def _wide_brackets(eps, nbr, brackets, cand, wide):
+    """The lanes of cand[:nbr] whose bracket is still longer than eps, in order, into
+    `wide`.  Returns their number."""
+    ta, tb = brackets.ta, brackets.tb
+    nw = 0
+    for j in range(nbr):
+        r = cand[j]
+        if tb[r] - ta[r] > eps:
+            wide[nw] = r
+            nw += 1
+    return nw
