@@ -36,6 +36,7 @@ from .implicit_monotone import (
     MAX_NARROW,
     _monotone_pick,
     _monotone_test,
+    _narrow_points,
     _slope_range,
     _wide_brackets,
 )
@@ -395,10 +396,10 @@ def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, 
             run_points(code, consts, regs, pts, ncand)
             nbr = _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand)
             for _ in range(MAX_NARROW if monotone > 0.0 and nbr > 0 else 0):
-                nwide = _wide_brackets(eps, nbr, brackets, cand, lists.mvf)  # to eps first
+                nwide = _wide_brackets(nbr, brackets, cand, lists.mvf)  # monotone ones
                 if nwide == 0:
                     break
-                _secant_points(rays, s, nwide, brackets, work, lists.mvf)
+                _narrow_points(rays, s, nwide, brackets, work, lists.mvf)
                 run_points(code, consts, regs, pts, nwide)
                 _update_brackets(nwide, brackets, work, lists.mvf)
             for _ in range(refine if nbr > 0 else 0):  # no interpreter call for no ray

@@ -7,18 +7,26 @@ tape over the piece's box, excludes 0) holds F strictly monotone, so at most one
 F's signs at its two ends decide it, like a candidate piece no longer than eps
 (`implicit_roots._find_brackets`).  The same sign: the piece is proven free (a proof,
 where an eps candidate is only a guess); a change: exactly one root, the ray's first,
-in a bracket longer than eps, which false position narrows to eps
-(`_wide_brackets`) before the usual `refine` steps, so the reported root has the
-tolerance of an eps bracket.  Valid only where the gradient tape encloses F's slopes:
-continuous fields (`ImplicitSurface.continuous`, as for the mean-value form).
+in a bracket longer than eps, which false position narrows to two floats
+(`_wide_brackets`) before the usual `refine` steps: the reported root is within a few
+floats of the crossing, tighter than an eps bracket's.  Valid only where the gradient
+tape encloses F's slopes: continuous fields (`ImplicitSurface.continuous`, as for the
+mean-value form).
 """
 
 import numpy as np
 
+from .implicit_roots import _points_at, _secant_or_mid
 from .implicit_state import _step
 
-# at most this many false-position steps narrow one monotone bracket to eps (Illinois
-# converges superlinearly: a 2^12 eps bracket takes ~4; the cap only guards rounding)
+# a monotone bracket is narrowed until its ends are this close, relative to t: a few
+# floats apart, so ta is within a few floats of the crossing.  Narrowing to eps only, then
+# the `refine` steps, left ta up to 1e-13 short where an eps bracket's 4 steps (or a
+# flip between proven pieces) meet the last float: the paths must agree to rounding
+# (tests/engine/test_fast_path.py: any-hit at most the closest hit)
+CLOSE = 4.5e-16
+# at most this many false-position steps narrow one monotone bracket (Illinois converges
+# superlinearly; the cap only guards rounding)
 MAX_NARROW = 64
 
 
@@ -86,14 +94,30 @@ def _monotone_test(gouts, rays, s, nmono, ncand, lanes, work, lists):
 
 
 @_step
-def _wide_brackets(eps, nbr, brackets, cand, wide):
-    """The lanes of cand[:nbr] whose bracket is still longer than eps, in order, into
-    `wide`.  Returns their number."""
+def _wide_brackets(nbr, brackets, cand, wide):
+    """The lanes of cand[:nbr] whose bracket is still wider than CLOSE (relative), in
+    order, into `wide`.  Returns their number."""
     ta, tb = brackets.ta, brackets.tb
     nw = 0
     for j in range(nbr):
         r = cand[j]
-        if tb[r] - ta[r] > eps:
+        if tb[r] - ta[r] > CLOSE * max(abs(ta[r]), abs(tb[r])):
             wide[nw] = r
             nw += 1
     return nw
+
+
+
+@_step
+def _narrow_points(rays, s, n, brackets, work, lanes):
+    """The point each of lanes[:n]'s brackets tries next while narrowing: `_secant_or_mid`'s,
+    or the midpoint where that rounds onto an end (a bracket a few floats wide, whose
+    1e-3 margin is below a float: the try would not move it)."""
+    ta, tb, fa, fb, t_try = brackets.ta, brackets.tb, brackets.fa, brackets.fb, brackets.t_try
+    for j in range(n):
+        r = lanes[j]
+        tt = _secant_or_mid(ta[r], tb[r], fa[r], fb[r])
+        if not (ta[r] < tt and tt < tb[r]):
+            tt = 0.5 * (ta[r] + tb[r])
+        t_try[r] = tt
+    _points_at(rays, s, t_try, lanes, n, work.pts)

@@ -64,6 +64,8 @@ def test_fast_path_agrees_with_plain_intervals(seed):
     assert np.array_equal(np.isinf(t_fast), np.isinf(t_any))
     hit = np.isfinite(t_fast)
     assert np.all(np.abs(t_fast[hit] - t_plain[hit]) <= fast.eps)
-    # any-hit reports the start of the first bracket: at most eps before the root
-    assert np.all(t_any[hit] <= t_fast[hit])
+    # any-hit reports the start of the first bracket: at most eps before the root (to
+    # rounding: closest-hit rays take monotone pieces, another partition, and where a
+    # flip between proven pieces gives any-hit its hit the two may differ by ~1e-14)
+    assert np.all(t_any[hit] <= t_fast[hit] * (1.0 + 1e-12))
     assert np.all(t_fast[hit] - t_any[hit] <= fast.eps)
