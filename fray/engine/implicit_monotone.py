@@ -7,9 +7,9 @@ tape over the piece's box, excludes 0) holds F strictly monotone, so at most one
 F's signs at its two ends decide it, like a candidate piece no longer than eps
 (`implicit_roots._find_brackets`).  The same sign: the piece is proven free (a proof,
 where an eps candidate is only a guess); a change: exactly one root, the ray's first,
-in a bracket longer than eps, which false position narrows to two floats
-(`_wide_brackets`) before the usual `refine` steps: the reported root is within a few
-floats of the crossing, tighter than an eps bracket's.  Valid only where the gradient
+in a bracket longer than eps, which false position narrows to CLOSE
+(`_wide_brackets`, relative) before the usual `refine` steps: the reported root is
+within ~1e-12 t of the crossing, far tighter than eps.  Valid only where the gradient
 tape encloses F's slopes: continuous fields (`ImplicitSurface.continuous`, as for the
 mean-value form).
 """
@@ -19,12 +19,13 @@ import numpy as np
 from .implicit_roots import _points_at, _secant_or_mid
 from .implicit_state import _step
 
-# a monotone bracket is narrowed until its ends are this close, relative to t: a few
-# floats apart, so ta is within a few floats of the crossing.  Narrowing to eps only, then
-# the `refine` steps, left ta up to 1e-13 short where an eps bracket's 4 steps (or a
-# flip between proven pieces) meet the last float: the paths must agree to rounding
-# (tests/engine/test_fast_path.py: any-hit at most the closest hit)
-CLOSE = 4.5e-16
+# with monotone pieces on, every bracket is narrowed until its ends are this close,
+# relative to t, before the `refine` steps: narrowing a monotone bracket to eps only left
+# ta up to 1e-10 short where a shared eps bracket's 4 steps (or a flip between proven
+# pieces) give other paths the same float, and the paths should agree to rounding
+# (tests/engine/test_fast_path.py: any-hit at most the closest hit).  Replayed screw
+# camera calls (CPU, alternated): 4.5e-16 (a few floats) 0.79 of the old march, 1e-12 0.70
+CLOSE = 1e-12
 # at most this many false-position steps narrow one monotone bracket (Illinois converges
 # superlinearly; the cap only guards rounding)
 MAX_NARROW = 64
