@@ -78,3 +78,30 @@ def test_monotone_field_decided_by_end_signs():
     assert np.all(np.abs(t[inside_box] - exact[inside_box]) <= surf.eps)
     # plain false position on the one root: far tighter than eps
     assert np.all(np.abs(t[inside_box] - exact[inside_box]) <= 1e-9)
+
+
+def test_narrowing_moves_a_bracket_a_few_floats_wide():
+    """Where the secant hugs an end of a bracket a few floats wide, its 1e-3 margin
+    rounds onto that end; the narrowing's try is then the midpoint, strictly inside, so
+    every narrowing step moves an end."""
+    from test_march_steps import brackets, rays_along_x, work
+
+    from fray.engine import implicit_monotone as mono
+    from fray.expr.kernels import CHUNK
+
+    ta = 1.0
+    tb = ta + 8 * np.spacing(ta)
+    br = brackets([ta], [tb], [1e-300], [-1.0])
+    assert _secant_or_mid_onto_end(ta, tb)
+    lanes = np.arange(CHUNK, dtype=np.int64)
+    mono._narrow_points(rays_along_x(1, 2.0), 0, 1, br, work(), lanes)
+    assert ta < br.t_try[0] < tb
+    wide = np.zeros(CHUNK, dtype=np.int64)
+    assert mono._wide_brackets(1, br, lanes, wide) == 0  # 8 floats: below CLOSE already
+
+
+def _secant_or_mid_onto_end(ta, tb):
+    from fray.engine.implicit_roots import _secant_or_mid
+
+    t = _secant_or_mid(ta, tb, 1e-300, -1.0)
+    return t == ta or t == tb
