@@ -21,6 +21,7 @@ step of it, for all the chunk's active rays at once:
 2. `_triage`           pieces proven free are accepted (`_accept`), short undecided
 3. `_mean_value_test`  ones get the mean-value form (`_midpoints` feed it);
 4. `_halve_or_pick`    undecided pieces longer than eps shrink, others are kept;
+   (closest hit: `implicit_monotone` makes monotone pieces candidates too)
 5. `_find_brackets`    F at the kept pieces' ends: a change of side is a bracket;
 6. `_secant_points`,   false position in every bracket, `refine` times,
    `_update_brackets`  then `_report_hits` (5-6: `implicit_roots`);
