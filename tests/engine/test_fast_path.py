@@ -65,5 +65,7 @@ def test_fast_path_agrees_with_plain_intervals(seed):
     hit = np.isfinite(t_fast)
     assert np.all(np.abs(t_fast[hit] - t_plain[hit]) <= fast.eps)
     # any-hit reports a t with [t0, t] proven free: no later than the first root (the
-    # start of its bracket, or of a longer piece a point probe found crossed)
-    assert np.all(t_any[hit] <= t_fast[hit])
+    # start of its bracket, or of a longer piece a point probe found crossed), to
+    # rounding: closest-hit rays take monotone pieces, another partition, and where a
+    # flip between proven pieces gives any-hit its hit the two may differ by ~1e-14
+    assert np.all(t_any[hit] <= t_fast[hit] * (1.0 + 1e-12))
