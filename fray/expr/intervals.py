@@ -46,6 +46,7 @@ from .opcodes import (  # numeric op codes, frozen into the kernels
     VAR,
 )
 from .scalarmath import fmax, fmin, powi, sign
+from .trig import ERR, all_near, sincos, sincos_near
 
 __all__ = ["run_intervals"]
 
@@ -126,65 +127,57 @@ def _idiv(al, ah, bl, bh):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _cos_extrema(lo, hi, v1, v2):
+def _cos_extrema(lo, hi, v1, v2, slack):
     """The range of a cosine-shaped function over [lo, hi] (finite, hi - lo < 2 pi) from its
-    end point values: widened to 1 where 2k pi is inside, to -1 where (2k + 1) pi is."""
-    rl = min(v1, v2)
-    rh = max(v1, v2)
-    k = np.ceil(lo / TWO_PI)
-    if k * TWO_PI <= hi:
+    end point values (each within ERR): widened outward by ERR, to 1 where 2k pi is inside,
+    to -1 where (2k + 1) pi is.  The extremum tests look `slack` beyond each end, more than
+    the rounding of their divisions and products (and of a caller's shift by pi/2), so
+    that a peak is never missed; taking one that is just outside is only wider."""
+    rl = max(min(v1, v2) - ERR, -1.0)
+    rh = min(max(v1, v2) + ERR, 1.0)
+    if np.ceil((lo - slack) / TWO_PI) * TWO_PI <= hi + slack:
         rh = 1.0
-    k = np.ceil((lo - math.pi) / TWO_PI)
-    if k * TWO_PI + math.pi <= hi:
+    if np.ceil((lo - slack - math.pi) / TWO_PI) * TWO_PI + math.pi <= hi + slack:
         rl = -1.0
     return rl, rh
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _icos(lo, hi):
-    if lo != lo:
-        return NAN, NAN
-    if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo >= TWO_PI:
-        return -1.0, 1.0
-    return _cos_extrema(lo, hi, math.cos(lo), math.cos(hi))
+def _isincos_ends(lo, hi, s1, c1, s2, c2):
+    """Enclosures of sin and cos over a finite [lo, hi] from the end points' values.  sin
+    x = cos(x - pi/2): its extrema are cos's, shifted; its end values are sin's own.  No
+    branch: every case is made and the wide ones (>= 2 pi) replace them by selects."""
+    slack = (abs(lo) + abs(hi) + 4.0) * 2.0**-50
+    rsl, rsh = _cos_extrema(lo - HALF_PI, hi - HALF_PI, s1, s2, slack)
+    rcl, rch = _cos_extrema(lo, hi, c1, c2, slack)
+    wide = hi - lo >= TWO_PI
+    rsl = -1.0 if wide else rsl
+    rsh = 1.0 if wide else rsh
+    rcl = -1.0 if wide else rcl
+    rch = 1.0 if wide else rch
+    return rsl, rsh, rcl, rch
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _isin(lo, hi):
-    """sin x = cos(x - pi/2): the extrema are cos's, shifted; the end points are sin's own
-    values (not cos(lo - pi/2), whose rounded argument costs up to ulp(lo) / 2)."""
-    if lo != lo:
-        return NAN, NAN
-    sl = lo - HALF_PI
-    sh = hi - HALF_PI
-    if not (math.isfinite(sl) and math.isfinite(sh)) or sh - sl >= TWO_PI:
-        return -1.0, 1.0
-    return _cos_extrema(sl, sh, math.sin(lo), math.sin(hi))
+def _isincos_near(lo, hi):
+    """`_isincos` for |lo|, |hi| <= NEAR (the callers check): no call, no branch, so the
+    lane loop vectorises."""
+    s1, c1 = sincos_near(lo)
+    s2, c2 = sincos_near(hi)
+    return _isincos_ends(lo, hi, s1, c1, s2, c2)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def _isincos(lo, hi):
-    """`_isin` and `_icos` of one interval, bit for bit, at two libm calls instead of four:
-    the sin and cos of each end point sit side by side, which LLVM makes one `sincos`."""
+    """Enclosures (sin lo..hi, cos lo..hi) of any interval: NaN if undefined, [-1, 1] if
+    unbounded; equal to `_isincos_near` bit for bit where that applies."""
     if lo != lo:
         return NAN, NAN, NAN, NAN
     if not (math.isfinite(lo) and math.isfinite(hi)):
         return -1.0, 1.0, -1.0, 1.0
-    s1 = math.sin(lo)
-    c1 = math.cos(lo)
-    s2 = math.sin(hi)
-    c2 = math.cos(hi)
-    sl = lo - HALF_PI
-    sh = hi - HALF_PI
-    # both ranges unconditionally, wide ones replaced after: branches here would let
-    # LLVM sink each libm call into its own branch, and then it makes no sincos
-    rsl, rsh = _cos_extrema(sl, sh, s1, s2)
-    rcl, rch = _cos_extrema(lo, hi, c1, c2)
-    if sh - sl >= TWO_PI:
-        rsl, rsh = -1.0, 1.0
-    if hi - lo >= TWO_PI:
-        rcl, rch = -1.0, 1.0
-    return rsl, rsh, rcl, rch
+    s1, c1 = sincos(lo)
+    s2, c2 = sincos(hi)
+    return _isincos_ends(lo, hi, s1, c1, s2, c2)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -310,9 +303,9 @@ def _interval_op(op, ci, lo, hi, a, b, c, k):
                     # hold an undefined-to-inside boundary that must not be skipped
                     rh = math.sqrt(ah) if al >= 0.0 else INF
             elif op == SIN:
-                rl, rh = _isin(al, ah)
+                rl, rh, _, _ = _isincos(al, ah)
             elif op == COS:
-                rl, rh = _icos(al, ah)
+                _, _, rl, rh = _isincos(al, ah)
             elif op == EXP:
                 rl, rh = _iexp(al, ah)
             elif op == LOG:
@@ -460,12 +453,26 @@ def run_intervals(code, consts, lo, hi, inlo, inhi, n):
                 lo[d, k] = rl
                 hi[d, k] = rh
         elif op == SINCOS:  # two outputs: sin into d, cos into b
+            if all_near(lo, a, n) and all_near(hi, a, n):  # vectorised: no libm call
+                for k in range(n):
+                    sl, sh, cl, ch = _isincos_near(lo[a, k], hi[a, k])
+                    lo[d, k] = sl
+                    hi[d, k] = sh
+                    lo[b, k] = cl
+                    hi[b, k] = ch
+            else:
+                for k in range(n):
+                    sl, sh, cl, ch = _isincos(lo[a, k], hi[a, k])
+                    lo[d, k] = sl
+                    hi[d, k] = sh
+                    lo[b, k] = cl
+                    hi[b, k] = ch
+        elif (op == SIN or op == COS) and all_near(lo, a, n) and all_near(hi, a, n):
+            want_cos = op == COS
             for k in range(n):
-                sl, sh, cl, ch = _isincos(lo[a, k], hi[a, k])
-                lo[d, k] = sl
-                hi[d, k] = sh
-                lo[b, k] = cl
-                hi[b, k] = ch
+                sl, sh, cl, ch = _isincos_near(lo[a, k], hi[a, k])
+                lo[d, k] = cl if want_cos else sl
+                hi[d, k] = ch if want_cos else sh
         elif op == SELECT:
             _op_lanes(SELECT, consts[i], lo, hi, a, b, c, d, n)
         else:

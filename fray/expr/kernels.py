@@ -50,6 +50,7 @@ from .opcodes import (  # numeric op codes, frozen into the kernels
 )
 from .scalarmath import fmax, fmin, powi, sign
 from .tape import Tape
+from .trig import all_near, sincos, sincos_near
 
 __all__ = ["CHUNK", "run_points", "run_intervals", "eval_points", "eval_intervals"]
 
@@ -114,18 +115,27 @@ def run_points(code, consts, regs, inp, n):
             for k in range(n):
                 x = regs[a, k]
                 regs[d, k] = math.sqrt(x) if x >= 0.0 else NAN
-        elif op == SIN:
-            for k in range(n):
-                regs[d, k] = math.sin(regs[a, k])
-        elif op == COS:
-            for k in range(n):
-                regs[d, k] = math.cos(regs[a, k])
-        elif op == SINCOS:  # two outputs: sin into d, cos into b; one libm sincos
-            for k in range(n):
-                x = regs[a, k]
-                s = math.sin(x)
-                regs[b, k] = math.cos(x)
-                regs[d, k] = s
+        elif op == SINCOS:  # two outputs: sin into d, cos into b
+            if all_near(regs, a, n):  # vectorised: no libm call
+                for k in range(n):
+                    s, co = sincos_near(regs[a, k])
+                    regs[b, k] = co
+                    regs[d, k] = s
+            else:
+                for k in range(n):
+                    s, co = sincos(regs[a, k])
+                    regs[b, k] = co
+                    regs[d, k] = s
+        elif op == SIN or op == COS:
+            want_cos = op == COS
+            if all_near(regs, a, n):
+                for k in range(n):
+                    s, co = sincos_near(regs[a, k])
+                    regs[d, k] = co if want_cos else s
+            else:
+                for k in range(n):
+                    s, co = sincos(regs[a, k])
+                    regs[d, k] = co if want_cos else s
         elif op == EXP:
             for k in range(n):
                 regs[d, k] = math.exp(regs[a, k])

@@ -2,7 +2,8 @@
 
 The tape compiler turns a sin and a cos of one argument into one two-output
 instruction (the screw's torsion); both interpreters must give bit for bit what the
-two single ops give, and the interval enclosures must hold every sampled value.
+two single ops give, and the interval enclosures must hold every sampled value (of the
+true sin and cos, long-double references, and of libm's, each within `trig.ERR`).
 """
 
 import math
@@ -14,9 +15,16 @@ from fray.expr import opcodes
 from fray.expr.kernels import eval_intervals, eval_points, run_intervals
 from fray.expr.tape import compile_tape
 from fray.expr.trace import X, Y, Z
+from fray.expr.trig import ERR
 
-_sin = np.frompyfunc(math.sin, 1, 1)  # libm's own values, as the interpreters call it
+_sin = np.frompyfunc(math.sin, 1, 1)  # libm's values (within 1 ulp <= ERR / 4 of the truth)
 _cos = np.frompyfunc(math.cos, 1, 1)
+
+
+def _true(f, x):
+    """f(x) in long double (x87: 64-bit mantissa, libm's sinl / cosl), as float64 pairs
+    would lose it: the reference the interpreters' values are held to."""
+    return f(np.asarray(x, dtype=np.longdouble))
 
 
 def _intervals(n=3000, seed=4):
@@ -72,8 +80,8 @@ def test_fused_points_are_the_single_ops_bit_for_bit():
     np.testing.assert_array_equal(got[1], eval_points(c, P)[0])
     x = 0.5 * lo + 1.0
     fin = np.isfinite(x)
-    np.testing.assert_array_equal(got[0][fin], _sin(x[fin]).astype(float))
-    np.testing.assert_array_equal(got[1][fin], _cos(x[fin]).astype(float))
+    assert (np.abs(got[0][fin] - _true(np.sin, x[fin])) <= ERR).all()
+    assert (np.abs(got[1][fin] - _true(np.cos, x[fin])) <= ERR).all()
     assert np.isnan(got[:, ~fin]).all()
 
 
@@ -94,9 +102,12 @@ def test_fused_enclosures_are_the_single_ops_and_hold_dense_samples():
     u = np.linspace(0.0, 1.0, 257)
     xs = lo[fin, None] + u * (hi[fin] - lo[fin])[:, None]
     xs[:, -1] = hi[fin]
-    for j, f in enumerate((_sin, _cos)):
-        v = f(xs).astype(float)
-        assert (flo[j, fin, None] <= v).all() and (v <= fhi[j, fin, None]).all()
+    for j, (f, true) in enumerate(((_sin, np.sin), (_cos, np.cos))):
+        for v in (f(xs).astype(float), _true(true, xs)):  # libm's, and the truth
+            assert (flo[j, fin, None] <= v).all() and (v <= fhi[j, fin, None]).all()
+    # and the point interpreter's own values at the samples (the marcher compares them)
+    pts = eval_points(both, np.stack([xs.ravel()] * 3)).reshape(2, *xs.shape)
+    assert (flo[:, fin, None] <= pts).all() and (pts <= fhi[:, fin, None]).all()
     # and as tight as the samples allow for narrow ones (but huge arguments: there the
     # rounded extremum test may say one is inside, which is wider, not wrong)
     for j, f in enumerate((_sin, _cos)):
@@ -106,19 +117,24 @@ def test_fused_enclosures_are_the_single_ops_and_hold_dense_samples():
         tight[fin] = (hi[fin] - lo[fin] < 1e-9) & (np.abs(lo[fin]) < 1e7)
         ends = np.stack([f(lo[tight]), f(hi[tight])]).astype(float)
         assert (np.abs(flo[j, tight] - ends.min(axis=0)) <= 1e-15).all()
+        assert (np.abs(fhi[j, tight] - ends.max(axis=0)) <= 1e-15).all()
 
 
-def test_sin_enclosure_end_points_are_libm_sin_not_a_shifted_cos():
-    # cos(lo - pi/2) rounds its argument: at lo ~ 1e6 it is off by ~1e-11; sin(lo) is not
-    lo = np.array([1e6 + 0.1, 123456.789, 3.0, -2.5])
+def test_sin_enclosure_end_points_are_sin_not_a_shifted_cos():
+    # cos(lo - pi/2) rounds its argument: at lo ~ 1e6 it is off by ~1e-11; sin(lo) is not:
+    # the ends are sin's, widened by ERR and no more (the values here are far from +-1)
+    lo = np.array([1e6 + 0.1, 123456.789, 3.0, -2.5, 3e6, 5e6 + 0.3, 1e9 + 0.5])
     hi = lo + 1e-3
     tape = compile_tape([fray.sin(X)])
-    rl = np.zeros((tape.nregs, 4))
+    rl = np.zeros((tape.nregs, len(lo)))
     rh = np.zeros_like(rl)
-    run_intervals(tape.code, tape.consts, rl, rh, np.stack([lo] * 3), np.stack([hi] * 3), 4)
-    ends = np.stack([_sin(lo), _sin(hi)]).astype(float)
-    np.testing.assert_array_equal(rl[tape.outs[0]], ends.min(axis=0))
-    np.testing.assert_array_equal(rh[tape.outs[0]], ends.max(axis=0))
+    L, H = np.stack([lo] * 3), np.stack([hi] * 3)
+    run_intervals(tape.code, tape.consts, rl, rh, L, H, len(lo))
+    ends = np.stack([_true(np.sin, lo), _true(np.sin, hi)])
+    got_lo, got_hi = rl[tape.outs[0]], rh[tape.outs[0]]
+    assert (got_lo <= ends.min(axis=0)).all() and (ends.max(axis=0) <= got_hi).all()
+    assert (ends.min(axis=0) - got_lo <= 2 * ERR).all()
+    assert (got_hi - ends.max(axis=0) <= 2 * ERR).all()
 
 
 def test_fused_op_keeps_gradients_and_registers_right():
