@@ -1,7 +1,10 @@
-"""The fused SINCOS tape instruction on and off, in one process (issue 10, round 7).
+"""The fused SINCOS tape instruction on and off, in one process (issue 10, round 7), and
+libm's sin/cos against `fray.expr.trig` (session 7).
 
-    python bench/sincos.py [--runs 5] [--aa 0.3]
+    python bench/sincos.py [--runs 5] [--aa 0.3] [--no-render]
 
+The op alone: a numba loop over 8 or 128 arguments storing sin and cos, through libm
+(`math.sin`, `math.cos`: one glibc `sincos` per lane) or `trig.sincos_near` (vectorised).
 Per instruction: a tape sin(1.4x), cos(1.4x) less the tape 1.4x, interval and point
 interpreters at 8 and 128 lanes.  Render: the screw at 640x480, CPU, the fusion switched
 per render (`tape._sincos_pairs`), alternated; the images must be identical.  Both
@@ -9,14 +12,17 @@ switch the same code's fusion, so no second tree is needed and the load hits bot
 """
 
 import argparse
+import math
 import time
 
+import numba
 import numpy as np
 
 import fray
 import fray.expr.tape as tape_mod
 from fray.expr.kernels import run_intervals, run_points
 from fray.expr.trace import X
+from fray.expr.trig import sincos_near
 from fray.scene.loader import load_scene
 
 FUSE = tape_mod._sincos_pairs
@@ -24,6 +30,42 @@ FUSE = tape_mod._sincos_pairs
 
 def _fusion(on):
     tape_mod._sincos_pairs = FUSE if on else (lambda order, index: {})
+
+
+@numba.njit(error_model="numpy")
+def _libm_loop(x, s, c, reps):
+    for _ in range(reps):
+        for k in range(x.shape[0]):
+            v = x[k]
+            s[k] = math.sin(v)
+            c[k] = math.cos(v)
+
+
+@numba.njit(error_model="numpy")
+def _trig_loop(x, s, c, reps):
+    for _ in range(reps):
+        for k in range(x.shape[0]):
+            a, b = sincos_near(x[k])
+            s[k] = a
+            c[k] = b
+
+
+def _op_alone(runs):
+    rng = np.random.default_rng(1)
+    for n in (8, 128):
+        x = rng.uniform(-3.0, 3.0, n)
+        s, c = np.empty(n), np.empty(n)
+        reps = 400000 // n * 8
+        t = {"libm": [], "trig": []}
+        for r in range(runs + 1):
+            for name, loop in (("libm", _libm_loop), ("trig", _trig_loop)):
+                t0 = time.process_time()
+                loop(x, s, c, reps)
+                if r:
+                    t[name].append((time.process_time() - t0) / reps / n * 1e9)
+        libm, poly = (float(np.median(t[m])) for m in ("libm", "trig"))
+        print(f"sin + cos alone {n:4d} lanes: libm {libm:5.1f} ns/lane, trig {poly:5.1f} "
+              f"ns/lane, ratio {poly / libm:.2f}")
 
 
 def _per_instruction(runs):
@@ -82,9 +124,12 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--runs", type=int, default=5)
     p.add_argument("--aa", type=float, default=None)
+    p.add_argument("--no-render", action="store_true", help="the op and instruction rows only")
     args = p.parse_args()
+    _op_alone(args.runs)
     _per_instruction(args.runs)
-    _render(args.runs, args.aa)
+    if not args.no_render:
+        _render(args.runs, args.aa)
 
 
 if __name__ == "__main__":

@@ -385,6 +385,28 @@ def _op_lanes(op, ci, lo, hi, a, b, c, d, n):
         hi[d, k] = rh
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _sincos_rows(lo, hi, a, ds, dc, n, both, want_cos):
+    """`_isincos` of row a: sin into row ds and, if `both`, cos into row dc (else ds gets
+    cos if `want_cos`); one loop with no call when every end is within trig.NEAR."""
+    if all_near(lo, a, n) and all_near(hi, a, n):
+        for k in range(n):
+            sl, sh, cl, ch = _isincos_near(lo[a, k], hi[a, k])
+            if both:
+                lo[dc, k] = cl
+                hi[dc, k] = ch
+            lo[ds, k] = cl if want_cos else sl
+            hi[ds, k] = ch if want_cos else sh
+    else:
+        for k in range(n):
+            sl, sh, cl, ch = _isincos(lo[a, k], hi[a, k])
+            if both:
+                lo[dc, k] = cl
+                hi[dc, k] = ch
+            lo[ds, k] = cl if want_cos else sl
+            hi[ds, k] = ch if want_cos else sh
+
+
 # allocates nothing: no reference counting, which cost atomic increfs per instruction
 # (the marcher calls it from its `_nrt=False` kernels; docs/architecture.md, round 2)
 @numba.njit(cache=True, error_model="numpy", _nrt=False)
@@ -453,26 +475,19 @@ def run_intervals(code, consts, lo, hi, inlo, inhi, n):
                 lo[d, k] = rl
                 hi[d, k] = rh
         elif op == SINCOS:  # two outputs: sin into d, cos into b
-            if all_near(lo, a, n) and all_near(hi, a, n):  # vectorised: no libm call
-                for k in range(n):
-                    sl, sh, cl, ch = _isincos_near(lo[a, k], hi[a, k])
-                    lo[d, k] = sl
-                    hi[d, k] = sh
-                    lo[b, k] = cl
-                    hi[b, k] = ch
+            # an output register may be the argument's: the same row index then (not an
+            # equal value) lets LLVM vectorise, where its overlap check would fail
+            if d == a:
+                _sincos_rows(lo, hi, a, a, b, n, True, False)
+            elif b == a:
+                _sincos_rows(lo, hi, a, d, a, n, True, False)
             else:
-                for k in range(n):
-                    sl, sh, cl, ch = _isincos(lo[a, k], hi[a, k])
-                    lo[d, k] = sl
-                    hi[d, k] = sh
-                    lo[b, k] = cl
-                    hi[b, k] = ch
-        elif (op == SIN or op == COS) and all_near(lo, a, n) and all_near(hi, a, n):
-            want_cos = op == COS
-            for k in range(n):
-                sl, sh, cl, ch = _isincos_near(lo[a, k], hi[a, k])
-                lo[d, k] = cl if want_cos else sl
-                hi[d, k] = ch if want_cos else sh
+                _sincos_rows(lo, hi, a, d, b, n, True, False)
+        elif op == SIN or op == COS:
+            if d == a:
+                _sincos_rows(lo, hi, a, a, a, n, False, op == COS)
+            else:
+                _sincos_rows(lo, hi, a, d, d, n, False, op == COS)
         elif op == SELECT:
             _op_lanes(SELECT, consts[i], lo, hi, a, b, c, d, n)
         else:

@@ -61,6 +61,24 @@ INF = np.inf
 NAN = np.nan
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _sincos_rows(regs, a, ds, dc, n, both, want_cos):
+    """sin of row a into row ds and, if `both`, cos into row dc (else ds gets cos if
+    `want_cos`): one loop with no call when every lane is within trig.NEAR."""
+    if all_near(regs, a, n):
+        for k in range(n):
+            s, c = sincos_near(regs[a, k])
+            if both:
+                regs[dc, k] = c
+            regs[ds, k] = c if want_cos else s
+    else:
+        for k in range(n):
+            s, c = sincos(regs[a, k])
+            if both:
+                regs[dc, k] = c
+            regs[ds, k] = c if want_cos else s
+
+
 # allocates nothing: no reference counting, which cost atomic increfs per instruction
 # (the marcher calls it from its `_nrt=False` kernels; docs/architecture.md, round 2)
 @numba.njit(cache=True, error_model="numpy", _nrt=False)
@@ -116,26 +134,19 @@ def run_points(code, consts, regs, inp, n):
                 x = regs[a, k]
                 regs[d, k] = math.sqrt(x) if x >= 0.0 else NAN
         elif op == SINCOS:  # two outputs: sin into d, cos into b
-            if all_near(regs, a, n):  # vectorised: no libm call
-                for k in range(n):
-                    s, co = sincos_near(regs[a, k])
-                    regs[b, k] = co
-                    regs[d, k] = s
+            # an output register may be the argument's: the same row index then (not an
+            # equal value) lets LLVM vectorise, where its overlap check would fail
+            if d == a:
+                _sincos_rows(regs, a, a, b, n, True, False)
+            elif b == a:
+                _sincos_rows(regs, a, d, a, n, True, False)
             else:
-                for k in range(n):
-                    s, co = sincos(regs[a, k])
-                    regs[b, k] = co
-                    regs[d, k] = s
+                _sincos_rows(regs, a, d, b, n, True, False)
         elif op == SIN or op == COS:
-            want_cos = op == COS
-            if all_near(regs, a, n):
-                for k in range(n):
-                    s, co = sincos_near(regs[a, k])
-                    regs[d, k] = co if want_cos else s
+            if d == a:
+                _sincos_rows(regs, a, a, a, n, False, op == COS)
             else:
-                for k in range(n):
-                    s, co = sincos(regs[a, k])
-                    regs[d, k] = co if want_cos else s
+                _sincos_rows(regs, a, d, d, n, False, op == COS)
         elif op == EXP:
             for k in range(n):
                 regs[d, k] = math.exp(regs[a, k])

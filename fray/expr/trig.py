@@ -12,7 +12,7 @@ here, so those loops stay scalar).  `sincos_near` is branch-free arithmetic only
   interpolated at Chebyshev nodes in r**2 on [0, 0.7854**2] (exact rational solve on
   long-double targets; `tests/expr/test_trig.py` re-derives them): approximation errors
   1.3e-17 (sin) and 6.5e-19 (cos).
-- the quadrant k mod 4 picks and negates sin r / cos r by selects (exact).
+- the quadrant k mod 4 picks and negates sin r / cos r by exact arithmetic.
 
 Error bound, absolute: ERR = 2**-51 (4.4e-16) >= reduction 1.1e-16 + approximation 1.3e-17
 + evaluation (last addition 2**-54, the tail's roundings ~3e-17, cos's 1 - r**2/2 2**-54)
@@ -53,11 +53,12 @@ def sincos_near(x):
     s = r + r * z * (_S0 + z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * _S5)))))
     c = (1.0 - 0.5 * z) + z * z * (_C0 + z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * _C5)))))
     q = k - 4.0 * math.floor(0.25 * k)  # k mod 4, exact
-    odd = q == 1.0 or q == 3.0
-    sv = c if odd else s
-    cv = s if odd else c
-    sv = -sv if q >= 2.0 else sv
-    cv = -cv if q == 1.0 or q == 2.0 else cv
+    # the quadrant by exact arithmetic, not selects (which LLVM makes branches in scalar
+    # code: mispredicted, ~15 ns a lane): w * c + (1 - w) * s with w in {0, 1} is c or s
+    h = math.floor(0.5 * q)  # q >= 2: sin negated
+    w = q - 2.0 * h  # q odd: sin and cos swapped
+    sv = (w * c + (1.0 - w) * s) * (1.0 - 2.0 * h)
+    cv = (w * s + (1.0 - w) * c) * (1.0 - 2.0 * (h + w - 2.0 * h * w))  # q = 1 or 2: negated
     sv = x if x == 0.0 else sv  # sin(-0) = -0, as libm (the sums above make it +0)
     return sv, cv
 
