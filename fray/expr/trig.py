@@ -16,7 +16,7 @@ here, so those loops stay scalar).  `sincos_near` is branch-free arithmetic only
 
 Error bound, absolute: ERR = 2**-51 (4.4e-16) >= reduction 1.1e-16 + approximation 1.3e-17
 + evaluation (last addition 2**-54, the tail's roundings ~3e-17, cos's 1 - r**2/2 2**-54)
-~= 2.3e-16, with a margin of 2; measured max 1.2e-16 (tests/expr/test_trig.py, long-double
+~= 2.3e-16, with a margin of 2; measured max 2.05e-16 (tests/expr/test_trig.py, long-double
 references near k pi/2, tiny and huge arguments).  `sincos` falls back to libm (< 1 ulp
 <= 2**-53 <= ERR) above NEAR.  Interval ends widen outward by ERR.
 """
