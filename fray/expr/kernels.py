@@ -50,6 +50,7 @@ from .opcodes import (  # numeric op codes, frozen into the kernels
 )
 from .scalarmath import fmax, fmin, powi, sign
 from .tape import Tape
+from .trig import all_near, sincos, sincos_near
 
 __all__ = ["CHUNK", "run_points", "run_intervals", "eval_points", "eval_intervals"]
 
@@ -58,6 +59,24 @@ CHUNK = 128
 
 INF = np.inf
 NAN = np.nan
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _sincos_rows(regs, a, ds, dc, n, both, want_cos):
+    """sin of row a into row ds and, if `both`, cos into row dc (else ds gets cos if
+    `want_cos`): one loop with no call when every lane is within trig.NEAR."""
+    if all_near(regs, a, n):
+        for k in range(n):
+            s, c = sincos_near(regs[a, k])
+            if both:
+                regs[dc, k] = c
+            regs[ds, k] = c if want_cos else s
+    else:
+        for k in range(n):
+            s, c = sincos(regs[a, k])
+            if both:
+                regs[dc, k] = c
+            regs[ds, k] = c if want_cos else s
 
 
 # allocates nothing: no reference counting, which cost atomic increfs per instruction
@@ -114,18 +133,20 @@ def run_points(code, consts, regs, inp, n):
             for k in range(n):
                 x = regs[a, k]
                 regs[d, k] = math.sqrt(x) if x >= 0.0 else NAN
-        elif op == SIN:
-            for k in range(n):
-                regs[d, k] = math.sin(regs[a, k])
-        elif op == COS:
-            for k in range(n):
-                regs[d, k] = math.cos(regs[a, k])
-        elif op == SINCOS:  # two outputs: sin into d, cos into b; one libm sincos
-            for k in range(n):
-                x = regs[a, k]
-                s = math.sin(x)
-                regs[b, k] = math.cos(x)
-                regs[d, k] = s
+        elif op == SINCOS:  # two outputs: sin into d, cos into b
+            # an output register may be the argument's: the same row index then (not an
+            # equal value) lets LLVM vectorise, where its overlap check would fail
+            if d == a:
+                _sincos_rows(regs, a, a, b, n, True, False)
+            elif b == a:
+                _sincos_rows(regs, a, d, a, n, True, False)
+            else:
+                _sincos_rows(regs, a, d, b, n, True, False)
+        elif op == SIN or op == COS:
+            if d == a:
+                _sincos_rows(regs, a, a, a, n, False, op == COS)
+            else:
+                _sincos_rows(regs, a, d, d, n, False, op == COS)
         elif op == EXP:
             for k in range(n):
                 regs[d, k] = math.exp(regs[a, k])
