@@ -32,6 +32,11 @@ _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 # `fray` process lingers the same way. OpenMP first, then numba's own workqueue.
 _os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
 
+from . import _malloc  # noqa: E402
+
+# a band's temporaries stay in malloc's heap, not fresh mmaps faulted in per band
+_malloc.keep_band_temporaries()
+
 from . import _numba  # noqa: E402  (after the environment above, before any kernel)
 
 _numba.steer()
