@@ -64,15 +64,80 @@ def srgb_encode(linear: np.ndarray) -> np.ndarray:
 
 
 def to_srgb8(rgb: np.ndarray, exposure: float = 0.0) -> np.ndarray:
-    """Linear RGB to 8-bit sRGB: scale by 2**exposure, clamp, encode, round half up."""
-    linear = np.asarray(rgb, dtype=np.float64)
+    """Linear RGB to 8-bit sRGB: scale by 2**exposure, clamp, encode, round half up.
+
+    float32 at exposure 0 (every render's preview) goes through a table of the float32
+    values where the byte steps up (:func:`_float32_to_srgb8`): the same bytes, 3x less CPU.
+    """
     scale = 2.0 ** check_exposure(exposure)
+    array = np.asarray(rgb)
+    if scale == 1.0 and array.dtype == np.float32:
+        return _float32_to_srgb8(array)
+    return _srgb8_exact(array, scale)
+
+
+def _srgb8_exact(rgb: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """:func:`to_srgb8` computed in float64 (so that the rounding is not off by one)."""
+    linear = np.asarray(rgb, dtype=np.float64)
     if scale != 1.0:
         linear = linear * scale
-    encoded = srgb_encode(linear)  # float64 here, so the rounding below is not off by one
+    encoded = srgb_encode(linear)
     encoded *= 255.0
     encoded += 0.5
     return np.floor(encoded, out=encoded).astype(np.uint8)
+
+
+_BUCKET_SHIFT = 16  # a float32's sign, exponent and top 7 mantissa bits pick its bucket
+_STEPS: tuple[np.ndarray, np.ndarray] | None = None
+
+
+def _srgb8_steps() -> tuple[np.ndarray, np.ndarray]:
+    """Per bucket of float32 bit patterns: its byte at the bucket's start (uint8) and the
+    bit pattern minus 1 where the byte steps up by 1 inside it (0xFFFFFFFF: none).
+
+    The 255 steps are found by bisection on the bits of [0, 1] (ordered like the values)
+    with :func:`_srgb8_exact` itself; a bucket spans at most 0.88 of a step, so it holds
+    at most one (checked). Negative values, -0 and NaN fall in buckets of byte 0; values
+    above 1 and +inf of 255, except that NaNs above +inf's pattern in its bucket step
+    255 + 1, which wraps to 0 in uint8. Built once, ~1 ms."""
+    global _STEPS
+    if _STEPS is None:
+        def byte(bits):
+            return _srgb8_exact(np.asarray(bits, np.uint32).view(np.float32)).astype(np.int64)
+
+        k = np.arange(1, 256)
+        lo = np.zeros(255, np.int64)  # byte(lo) < k <= byte(hi) throughout
+        hi = np.full(255, 0x3F800000, np.int64)  # 1.0
+        while np.any(hi - lo > 1):
+            mid = (lo + hi) // 2
+            up = byte(mid) >= k
+            hi = np.where(up, mid, hi)
+            lo = np.where(up, lo, mid)
+        buckets = hi >> _BUCKET_SHIFT
+        if np.any(np.diff(buckets) == 0):
+            raise AssertionError("two sRGB byte steps in one float32 bucket")
+        starts = np.arange(1 << (32 - _BUCKET_SHIFT), dtype=np.int64) << _BUCKET_SHIFT
+        base = np.searchsorted(hi, starts, side="right").astype(np.uint8)  # steps <= start
+        base[starts >= 0x7F800000] = 0  # NaN
+        base[starts >= 0x80000000] = 0  # negative
+        base[(starts >= 0x3F800000) & (starts <= 0x7F800000)] = 255  # 1 and above, +inf
+        step = np.full(starts.size, 0xFFFFFFFF, np.uint32)
+        inside = hi & ((1 << _BUCKET_SHIFT) - 1) != 0  # a step exactly at a start is in base
+        step[buckets[inside]] = hi[inside] - 1
+        step[0x7F800000 >> _BUCKET_SHIFT] = 0x7F800000  # NaN above +inf: 255 + 1 = 0
+        _STEPS = base, step
+    return _STEPS
+
+
+def _float32_to_srgb8(rgb: np.ndarray) -> np.ndarray:
+    """``_srgb8_exact(rgb)`` for float32 ``rgb``, by table: byte = base[bucket] + (bits >
+    step[bucket]) (checked equal for all 2**32 float32 bit patterns)."""
+    base, step = _srgb8_steps()
+    bits = np.ascontiguousarray(rgb).view(np.uint32)
+    bucket = np.right_shift(bits, _BUCKET_SHIFT, dtype=np.intp)  # take would convert uint32
+    out = base.take(bucket)
+    out += bits > step.take(bucket)
+    return out
 
 
 def write_png(
@@ -130,6 +195,12 @@ def _filtered(rows: np.ndarray) -> np.ndarray:
     return out
 
 
+# zlib level 4, not the default 6: on the 44 images under renders/ the files are 1.00-1.13
+# of level 6's size (median 1.04, all together 1.07) for 0.42 of its zlib time (median);
+# the screw at 640x480: 52 vs 46 KB, 6.0 vs 14.7 ms (measured; level 5: 1.04 in all, 0.59).
+_ZLIB_LEVEL = 4
+
+
 def encode_png(rgb8: np.ndarray, texts: Mapping[str, str] | None = None) -> bytes:
     """The bytes of an 8-bit RGB PNG of ``rgb8`` (H, W, 3 uint8), with ``texts`` as text
     chunks (before the image data, so that readers that stop early see them)."""
@@ -139,4 +210,4 @@ def encode_png(rgb8: np.ndarray, texts: Mapping[str, str] | None = None) -> byte
     return b"".join([
         b"\x89PNG\r\n\x1a\n", _chunk(b"IHDR", header),
         *(_text_chunk(key, value) for key, value in (texts or {}).items()),
-        _chunk(b"IDAT", zlib.compress(scanlines.tobytes(), 6)), _chunk(b"IEND", b"")])
+        _chunk(b"IDAT", zlib.compress(scanlines.tobytes(), _ZLIB_LEVEL)), _chunk(b"IEND", b"")])

@@ -5,7 +5,14 @@ import pytest
 from PIL import Image as PILImage
 
 from fray.io.atomic import OutputError
-from fray.io.png import srgb_encode, to_srgb8, write_png
+from fray.io.png import (
+    _float32_to_srgb8,
+    _srgb8_exact,
+    _srgb8_steps,
+    srgb_encode,
+    to_srgb8,
+    write_png,
+)
 
 
 def test_srgb_known_values():
@@ -34,6 +41,30 @@ def test_srgb_monotonic_clamped_and_nan_safe():
     assert np.all(np.diff(y) >= 0)
     assert y.min() == 0.0 and y.max() == 1.0
     assert srgb_encode(np.array([np.nan, np.inf, -np.inf])).tolist() == [0.0, 1.0, 0.0]
+
+
+def test_float32_table_equals_float64_rounding():
+    """The float32 table path gives _srgb8_exact's bytes (all 2**32 patterns were checked
+    once, ~5 min; here every step and bucket edge, their neighbours and random patterns)."""
+    _, step = _srgb8_steps()
+    steps = step[step != 0xFFFFFFFF].astype(np.int64)
+    edges = np.arange(1 << 16, dtype=np.int64) << 16
+    near = np.concatenate([steps + d for d in (-1, 0, 1, 2)] + [edges + d for d in (-1, 0, 1)])
+    special = [0, 0x80000000, 0x3F800000, 0x3F7FFFFF, 0x3F800001, 0x7F7FFFFF, 0x7F800000,
+               0x7F800001, 0x7F80FFFF, 0x7FC00000, 0x7FFFFFFF, 0xFF800000, 0xFFC00000,
+               0xFFFF0000, 0xFFFFFFFF]
+    rng = np.random.default_rng(1)
+    bits = np.concatenate([near % (1 << 32), special,
+                           rng.integers(0, 1 << 32, 2_000_000, dtype=np.uint64),
+                           rng.integers(0, 0x3F800000, 2_000_000, dtype=np.uint64)])
+    x = bits.astype(np.uint32).view(np.float32)
+    with np.errstate(invalid="ignore"):  # float64 of a signalling NaN
+        assert np.array_equal(_float32_to_srgb8(x), _srgb8_exact(x))
+    assert np.count_nonzero(step != 0xFFFFFFFF) == 256  # 255 steps + the NaN bucket
+    image = rng.normal(0.3, 0.4, (7, 5, 3)).astype(np.float32)[:, ::2]  # not contiguous
+    assert np.array_equal(to_srgb8(image), _srgb8_exact(image))
+    assert to_srgb8(np.array([np.nan, -np.inf, np.inf, -0.0, 2.0], np.float32)).tolist() \
+        == [0, 0, 255, 0, 255]
 
 
 def test_srgb_keeps_float32():
