@@ -95,24 +95,23 @@ def _srgb8_steps() -> tuple[np.ndarray, np.ndarray]:
     """Per bucket of float32 bit patterns: its byte at the bucket's start (uint8) and the
     bit pattern minus 1 where the byte steps up by 1 inside it (0xFFFFFFFF: none).
 
-    The 255 steps are found by bisection on the bits of [0, 1] (ordered like the values)
-    with :func:`_srgb8_exact` itself; a bucket spans at most 0.88 of a step, so it holds
-    at most one (checked). Negative values, -0 and NaN fall in buckets of byte 0; values
-    above 1 and +inf of 255, except that NaNs above +inf's pattern in its bucket step
-    255 + 1, which wraps to 0 in uint8. Built once, ~1 ms."""
+    The 255 steps are the first patterns where :func:`_srgb8_exact` itself gives k, found
+    among the 16 patterns around the analytic inverse of (k - 0.5) / 255 (checked to
+    bracket each step); a bucket spans at most 0.88 of a step, so it holds at most one
+    (checked). Negative values, -0 and NaN fall in buckets of byte 0; values above 1 and
+    +inf in buckets of 255, except that NaNs above +inf's pattern in its bucket step
+    255 + 1, which wraps to 0 in uint8. Built on first use, ~0.4 ms."""
     global _STEPS
     if _STEPS is None:
-        def byte(bits):
-            return _srgb8_exact(np.asarray(bits, np.uint32).view(np.float32)).astype(np.int64)
-
         k = np.arange(1, 256)
-        lo = np.zeros(255, np.int64)  # byte(lo) < k <= byte(hi) throughout
-        hi = np.full(255, 0x3F800000, np.int64)  # 1.0
-        while np.any(hi - lo > 1):
-            mid = (lo + hi) // 2
-            up = byte(mid) >= k
-            hi = np.where(up, mid, hi)
-            lo = np.where(up, lo, mid)
+        y = (k - 0.5) / 255.0
+        x = np.where(y <= 0.04045, y / 12.92, ((y + 0.055) / 1.055) ** 2.4)
+        near = x.astype(np.float32).view(np.uint32).astype(np.int64)[:, None] + np.arange(-8, 8)
+        byte = _srgb8_exact(near.astype(np.uint32).view(np.float32))
+        up = byte >= k[:, None]
+        if up[:, 0].any() or not up[:, -1].all():
+            raise AssertionError("an sRGB byte step outside the patterns searched")
+        hi = near[k - 1, np.argmax(up, axis=1)]  # the first pattern of each byte k
         buckets = hi >> _BUCKET_SHIFT
         if np.any(np.diff(buckets) == 0):
             raise AssertionError("two sRGB byte steps in one float32 bucket")
