@@ -132,7 +132,7 @@ def _float32_to_srgb8(rgb: np.ndarray) -> np.ndarray:
     """``_srgb8_exact(rgb)`` for float32 ``rgb``, by table: byte = base[bucket] + (bits >
     step[bucket]) (checked equal for all 2**32 float32 bit patterns)."""
     base, step = _srgb8_steps()
-    bits = np.ascontiguousarray(rgb).view(np.uint32)
+    bits = (rgb if rgb.flags.c_contiguous else rgb.copy()).view(np.uint32)  # 0-d stays 0-d
     bucket = np.right_shift(bits, _BUCKET_SHIFT, dtype=np.intp)  # take would convert uint32
     out = base.take(bucket)
     out += bits > step.take(bucket)

@@ -65,6 +65,7 @@ def test_float32_table_equals_float64_rounding():
     assert np.array_equal(to_srgb8(image), _srgb8_exact(image))
     assert to_srgb8(np.array([np.nan, -np.inf, np.inf, -0.0, 2.0], np.float32)).tolist() \
         == [0, 0, 255, 0, 255]
+    assert to_srgb8(np.float32(0.5)).shape == () and to_srgb8(np.float32(0.5)) == 188
 
 
 def test_srgb_keeps_float32():
