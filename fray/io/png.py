@@ -100,7 +100,7 @@ def _srgb8_steps() -> tuple[np.ndarray, np.ndarray]:
     bracket each step); a bucket spans at most 0.88 of a step, so it holds at most one
     (checked). Negative values, -0 and NaN fall in buckets of byte 0; values above 1 and
     +inf in buckets of 255, except that NaNs above +inf's pattern in its bucket step
-    255 + 1, which wraps to 0 in uint8. Built on first use, ~0.4 ms."""
+    255 + 1, which wraps to 0 in uint8. Built on first use, ~1 ms."""
     global _STEPS
     if _STEPS is None:
         k = np.arange(1, 256)
