@@ -105,11 +105,45 @@ def _take_quadrics(scene: BuiltScene, q, origins, dirs, t, obj, offset):
     return won, p
 
 
+def _all_miss(n):
+    """What `closest_hit`'s surface pass gives rays that miss every mesh and exact shape
+    (`embree_kernels.surface_kernel`): for a scene with neither, without that pass."""
+    position = np.full((n, 3), np.nan)
+    return (position, np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 2)),
+            np.full(n, np.inf), position, np.zeros(n), np.full(n, -1, dtype=np.int32))
+
+
 def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                 stats: TraceStats | None = None) -> Hits:
     acc = scene.accelerator
     o, d = np.broadcast_arrays(np.atleast_2d(np.asarray(origins, dtype=np.float64)),
                                np.atleast_2d(np.asarray(dirs, dtype=np.float64)))
+    n = len(d)
+    qs = scene.quadrics
+    if qs is None and not acc.meshes:
+        # implicit surfaces only: every ray misses the surface pass (lift is position)
+        position, normal, geo, uv, t, lift, offset, obj = _all_miss(n)
+    else:
+        position, normal, geo, uv, t, lift, offset, obj = _meshes_and_quadrics(
+            scene, o, d, tmax)
+    for surf, better in _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats):
+        rows = np.flatnonzero(better)
+        p = origins[rows] + t[rows, None] * dirs[rows]
+        nrm = surf.normals(p, -dirs[rows])
+        position[rows] = p
+        if lift is not position:
+            lift[rows] = p
+        normal[rows] = nrm
+        geo[rows] = nrm
+        uv[rows] = 0.0
+        offset[rows] = surf.spawn_offsets(p, nrm)
+    return Hits(t, obj, position, normal, geo, uv, offset, lift)
+
+
+def _meshes_and_quadrics(scene: BuiltScene, o, d, tmax):
+    """The surface pass of `closest_hit`: the exact shapes' and the meshes' closest hits
+    merged chunk by chunk (position, normal, geo, uv, t, lift, offset, obj)."""
+    acc = scene.accelerator
     n = len(d)
     # the meshes' tmax: lowered chunk by chunk to the exact shapes' hits (`lower_kernel`)
     tmax_mesh = np.array(np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,)))
@@ -136,22 +170,18 @@ def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
 
     _, position, normal, geo, uv, t, lift, offset = acc.intersect_surface(
         o, d, tmax_mesh, pre, post)
-    for surf, better in _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats):
-        p = origins[better] + t[better, None] * dirs[better]
-        nrm = surf.normals(p, -dirs[better])
-        position[better] = p
-        lift[better] = p
-        normal[better] = nrm
-        geo[better] = nrm
-        uv[better] = 0.0
-        offset[better] = surf.spawn_offsets(p, nrm)
-    return Hits(t, obj, position, normal, geo, uv, offset, lift)
+    return position, normal, geo, uv, t, lift, offset, obj
 
 
 def _nearest(scene: BuiltScene, origins, dirs, tmax, stats):
     """(t, obj, offset) of the closest hits: `closest_hit` without the surface data that
     shadow rays never use (positions, normals, uv)."""
     acc = scene.accelerator
+    if scene.quadrics is None and not acc.meshes:  # implicit surfaces only
+        t, obj = np.full(len(origins), np.inf), np.full(len(origins), -1, dtype=np.int32)
+        offset = np.full(len(origins), acc.epsilon)
+        _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats, shadow=True)
+        return t, obj, offset
     q, tmax_mesh = _quadrics_first(scene, origins, dirs, tmax)
     mh = acc.intersect(origins, dirs, tmax_mesh)
     t = acc.distances(mh, origins, dirs)
@@ -218,6 +248,8 @@ def clear_lifts(scene: BuiltScene, hits: Hits, stats=None) -> Hits:
     blocked: at a crease, such as where a sea-shell's whorls meet, the smooth surface
     of one side's vertex normals can pass into the other side, and a shadow ray from
     inside it would be blocked at once. One ray per lifted hit, not per light sample."""
+    if hits.lift is hits.position:  # nothing lifted
+        return hits
     up = hits.lift - hits.position
     dist = np.sqrt(np.einsum("ij,ij->i", up, up)) if len(up) else np.zeros(0)
     rows = np.flatnonzero((hits.obj >= 0) & (dist > 0))
