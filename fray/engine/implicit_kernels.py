@@ -467,7 +467,10 @@ def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, 
                 _narrow_points(rays, s, nwide, brackets, work, lists.mvf)
                 run_points(code, consts, regs, pts, nwide)
                 _update_brackets(nwide, brackets, work, lists.mvf)
-            for _ in range(refine if nbr > 0 else 0):  # no interpreter call for no ray
+            # narrowed brackets are within CLOSE already: the `refine` steps only moved
+            # ta by rounding (replayed screw camera calls: 11.55 -> 7.55 point
+            # evaluations per hit after the bracket's two ends)
+            for _ in range(refine if nbr > 0 and monotone == 0.0 else 0):
                 _secant_points(rays, s, nbr, brackets, work, cand)
                 run_points(code, consts, regs, pts, nbr)
                 _update_brackets(nbr, brackets, work, cand)
