@@ -21,7 +21,8 @@ step of it, for all the chunk's active rays at once:
 2. `_triage`           pieces proven free are accepted (`_accept`), short undecided
 3. `_mean_value_test`  ones get the mean-value form (`_midpoints` feed it);
    `_probe_crossings`  any-hit rays on continuous fields: F at the undecided pieces'
-                       ends (`_probe_points`); an end past a crossing is a hit at once;
+                       ends (`_probe_points`); an end past a crossing is a hit at once
+                       (`implicit_probe`);
 4. `_halve_or_pick`    undecided pieces longer than eps shrink, others are kept;
    (closest hit: `implicit_monotone` makes monotone pieces candidates too)
 5. `_find_brackets`    F at the kept pieces' ends: a change of side is a bracket;
@@ -43,6 +44,7 @@ from .implicit_monotone import (
     _slope_range,
     _wide_brackets,
 )
+from .implicit_probe import _probe_crossings, _probe_points
 from .implicit_roots import (
     Brackets,
     _find_brackets,
@@ -65,7 +67,6 @@ from .implicit_state import (
     Tapes,
     Work,
     _accept,
-    _inside,
     _step,
     new_scratch,
 )
@@ -318,61 +319,6 @@ def _halve_or_pick(eps, guess, nund, lanes, work, lists):
 
 
 @_step
-def _probed(lanes, r, eps):
-    """Whether lane r's undecided piece gets a point probe: longer than eps (shorter ones
-    are root candidates, whose ends are evaluated anyway) and after a proven piece."""
-    return lanes.side[r] != 0 and lanes.t_end[r] - lanes.t[r] > eps
-
-
-@_step
-def _probe_points(rays, s, eps, nund, lanes, lists, pts):
-    """Any-hit rays (see `_probe_crossings`): the end of each `_probed` undecided piece,
-    as lane cand[k] and point pts[:, k].  Returns their number."""
-    active, undecided, cand = lists.active, lists.undecided, lists.cand
-    nprobe = 0
-    for q in range(nund):
-        r = active[undecided[q]]
-        if _probed(lanes, r, eps):
-            cand[nprobe] = r
-            nprobe += 1
-    _points_at(rays, s, lanes.t_end, cand, nprobe, pts)
-    return nprobe
-
-
-@_step
-def _probe_crossings(res, s, eps, nund, lanes, work, lists):
-    """A shortcut for any-hit rays: given F at the probed piece ends (`_probe_points`,
-    f_val in the same order), a defined value on the other side of the ray's last
-    proven piece proves a crossing in [t, t_end] (F is continuous there: only fields the
-    mean-value form may take come here), so the ray is HIT at once, at t: all of
-    [t0, t] is proven free, so t is no later than the first crossing (callers of an
-    any-hit query want to know whether the ray is blocked, and that nothing before t
-    is).  Without it the ray would halve down to eps pieces first (screw shadow rays:
-    23.7 steps per blocked ray), and a chord thinner than eps between two probes is
-    caught that the eps pieces step over.  The hit rays leave the undecided list
-    (compacted in place).  Returns the number left."""
-    t_hit, status = res.t_hit, res.status
-    t, side = lanes.t, lanes.side
-    active, undecided = lists.active, lists.undecided
-    f_val = work.f_val
-    k = 0
-    left = 0
-    for q in range(nund):
-        j = undecided[q]
-        r = active[j]
-        if _probed(lanes, r, eps):
-            f = f_val[k]
-            k += 1
-            if f == f and _inside(f) != (side[r] < 0):
-                t_hit[s + r] = t[r]
-                status[s + r] = STATUS_HIT
-                continue
-        undecided[left] = j
-        left += 1
-    return left
-
-
-@_step
 def _compact(res, s, nact, active):
     """Keep the lanes still ACTIVE, in order.  Returns their number."""
     status = res.status
@@ -516,8 +462,9 @@ def march(value_tape, grad_tape, use_mvf, origins, dirs, t0, t1, eps, refine, ma
     value_tape: F; grad_tape: its gradient, whose bound gives the mean-value form if
     `use_mvf` (only for continuous fields).  origins, dirs: (n, 3) contiguous; t0, t1:
     (n,); eps: pieces this short are tested for a sign change; refine: false-position
-    steps per bracket (0: any-hit, where `use_mvf` also turns on the point probes of
-    `_probe_crossings`, and t_hit is only no later than the first root); max_steps:
+    steps per bracket (none where `monotone` narrowed it already; 0: any-hit, where
+    `use_mvf` also turns on the point probes of `_probe_crossings`, and t_hit is only
+    no later than the first root); max_steps:
     steps before a ray still marching gives up (each active ray of a chunk takes one
     step per round, so this counts per ray); guess:
     shrink undecided pieces by `_shrink_share` (False: plain bisection, the reference
