@@ -44,7 +44,9 @@ class ImplicitSurface:
     """A field ready to trace: F < 0 inside, box `lo..hi` containing {F <= 0}."""
 
     MAX_STEPS = 4096
-    REFINE = 4  # Illinois steps: the root to ~1e-9 of a bracket of length eps
+    # Illinois steps: the root to ~1e-9 of an eps bracket; for fields with jumps only
+    # (continuous ones narrow every bracket to 1e-12 t instead: `implicit_monotone`)
+    REFINE = 4
     GUESS_STEPS = True  # undecided pieces shrink by a guess from their enclosure, not half
     # rays that start inside the box (secondary rays leave a surface) take a first piece
     # of at most this many eps, not 1/16 of their span: from a surface such a piece is
@@ -79,7 +81,7 @@ class ImplicitSurface:
         `any_hit` (shadow rays): the first proven crossing is enough, so no false-position
         steps; the distance is then only a proven-free prefix, no later than the first
         crossing (the start of its bracket, or of a longer piece a point probe found
-        crossed: `implicit_kernels._probe_crossings`)."""
+        crossed: `implicit_probe._probe_crossings`)."""
         n = len(origins)
         t_hit = np.full(n, np.inf)
         if n == 0:

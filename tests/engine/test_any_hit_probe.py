@@ -1,4 +1,4 @@
-"""The any-hit point probes (`implicit_kernels._probe_crossings`): a shadow ray stops at
+"""The any-hit point probes (`implicit_probe._probe_crossings`): a shadow ray stops at
 the first undecided piece whose end lies past a crossing.  Against the same march
 without them (refine 1: the same pieces, so the same hits and misses, and no probe),
 against plain interval bisection, against a dense sample of a chord thinner than eps,
