@@ -38,7 +38,7 @@ def _timed(name, fn, count=None):
 
 
 def _march_kind(a):
-    refine, first = a[9], a[11] if len(a) > 11 else np.inf
+    refine, first = a[8], a[11] if len(a) > 11 else np.inf
     if np.isfinite(first):
         return "march inside-box start (mvf)"
     return "march camera closest-hit" if refine else "march shadow any-hit"
@@ -104,8 +104,10 @@ def main():
             out[f"{j}_kind"] = np.array(name)
             for q, x in zip(("origins", "dirs", "t0", "t1"), a[3:7], strict=True):
                 out[f"{j}_{q}"] = x
+            # (use_mvf, eps, refine, max_steps, guess, first, monotone): march's order
             out[f"{j}_args"] = np.array([float(a[2]), a[7], a[8], a[9], a[10],
-                                         float(a[11] if len(a) > 11 else np.inf)])
+                                         float(a[11] if len(a) > 11 else np.inf),
+                                         float(a[12] if len(a) > 12 else 0.0)])
             out[f"{j}_t"] = r[0]
             out[f"{j}_status"] = r[1]
         np.savez(args.save, **out)
