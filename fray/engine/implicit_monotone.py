@@ -8,10 +8,10 @@ F's signs at its two ends decide it, like a candidate piece no longer than eps
 (`implicit_roots._find_brackets`).  The same sign: the piece is proven free (a proof,
 where an eps candidate is only a guess); a change: exactly one root, the ray's first,
 in a bracket longer than eps, which false position narrows to CLOSE
-(`_wide_brackets`, relative) before the usual `refine` steps: the reported root is
-within ~1e-12 t of the crossing, far tighter than eps.  Valid only where the gradient
-tape encloses F's slopes: continuous fields (`ImplicitSurface.continuous`, as for the
-mean-value form).
+(`_wide_brackets`, relative; no `refine` steps follow, they would only move it by
+rounding): the reported root is within ~1e-12 t of the crossing, far tighter than eps.
+Valid only where the gradient tape encloses F's slopes: continuous fields
+(`ImplicitSurface.continuous`, as for the mean-value form).
 """
 
 import numpy as np
@@ -20,7 +20,7 @@ from .implicit_roots import _points_at, _secant_or_mid
 from .implicit_state import _step
 
 # with monotone pieces on, every bracket is narrowed until its ends are this close,
-# relative to t, before the `refine` steps: narrowing a monotone bracket to eps only left
+# relative to t (instead of the `refine` steps): narrowing a monotone bracket to eps only left
 # ta up to 1e-10 short where a shared eps bracket's 4 steps (or a flip between proven
 # pieces) give other paths the same float, and the paths should agree to rounding
 # (tests/engine/test_fast_path.py: any-hit at most the closest hit).  Replayed screw
@@ -87,7 +87,7 @@ def _monotone_test(gouts, rays, s, nmono, ncand, lanes, work, lists):
     for q in range(nmono):
         r = active[mono[q]]
         dl, dh = _slope_range(dirs, glo, ghi, gouts, s + r, q)
-        if dl == dl and dh == dh and (dl > 0.0 or dh < 0.0) and -np.inf < dl and dh < np.inf:
+        if -np.inf < dl and dh < np.inf and (dl > 0.0 or dh < 0.0):  # finite (not NaN)
             h[r] = t_end[r] - t[r]
             cand[ncand] = r
             ncand += 1
@@ -106,7 +106,6 @@ def _wide_brackets(nbr, brackets, cand, wide):
             wide[nw] = r
             nw += 1
     return nw
-
 
 
 @_step

@@ -105,6 +105,11 @@ def _take_quadrics(scene: BuiltScene, q, origins, dirs, t, obj, offset):
     return won, p
 
 
+def _implicits_only(scene: BuiltScene) -> bool:
+    """No meshes and no exact shapes: the passes for them would only record misses."""
+    return scene.quadrics is None and not scene.accelerator.meshes
+
+
 def _all_miss(n):
     """What `closest_hit`'s surface pass gives rays that miss every mesh and exact shape
     (`embree_kernels.surface_kernel`): for a scene with neither, without that pass."""
@@ -115,13 +120,10 @@ def _all_miss(n):
 
 def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
                 stats: TraceStats | None = None) -> Hits:
-    acc = scene.accelerator
     o, d = np.broadcast_arrays(np.atleast_2d(np.asarray(origins, dtype=np.float64)),
                                np.atleast_2d(np.asarray(dirs, dtype=np.float64)))
     n = len(d)
-    qs = scene.quadrics
-    if qs is None and not acc.meshes:
-        # implicit surfaces only: every ray misses the surface pass (lift is position)
+    if _implicits_only(scene):  # every ray misses the surface pass (lift is position)
         position, normal, geo, uv, t, lift, offset, obj = _all_miss(n)
     else:
         position, normal, geo, uv, t, lift, offset, obj = _meshes_and_quadrics(
@@ -177,7 +179,7 @@ def _nearest(scene: BuiltScene, origins, dirs, tmax, stats):
     """(t, obj, offset) of the closest hits: `closest_hit` without the surface data that
     shadow rays never use (positions, normals, uv)."""
     acc = scene.accelerator
-    if scene.quadrics is None and not acc.meshes:  # implicit surfaces only
+    if _implicits_only(scene):
         t, obj = np.full(len(origins), np.inf), np.full(len(origins), -1, dtype=np.int32)
         offset = np.full(len(origins), acc.epsilon)
         _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats, shadow=True)

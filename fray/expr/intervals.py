@@ -389,6 +389,7 @@ def _op_lanes(op, ci, lo, hi, a, b, c, d, n):
 def _sincos_rows(lo, hi, a, ds, dc, n, both, want_cos):
     """`_isincos` of row a: sin into row ds and, if `both`, cos into row dc (else ds gets
     cos if `want_cos`); one loop with no call when every end is within trig.NEAR."""
+    # two loops on purpose: a libm call anywhere in a loop keeps LLVM from vectorising it
     if all_near(lo, a, n) and all_near(hi, a, n):
         for k in range(n):
             sl, sh, cl, ch = _isincos_near(lo[a, k], hi[a, k])

@@ -65,6 +65,7 @@ NAN = np.nan
 def _sincos_rows(regs, a, ds, dc, n, both, want_cos):
     """sin of row a into row ds and, if `both`, cos into row dc (else ds gets cos if
     `want_cos`): one loop with no call when every lane is within trig.NEAR."""
+    # two loops on purpose: a libm call anywhere in a loop keeps LLVM from vectorising it
     if all_near(regs, a, n):
         for k in range(n):
             s, c = sincos_near(regs[a, k])
