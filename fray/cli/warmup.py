@@ -75,7 +75,7 @@ def _warmup(args):
         try:
             scene, _ = load_scene(name)
             with _compile_progress("fray warmup:   "):
-                fray.render(scene, 8, 6, aa=0.0, aa_depth=1)
+                fray.render(scene, 8, 6, aa=0.0, aa_depth=2)
         except SceneError as e:
             raise CliError(f"warmup: {e}") from e
         print(f"fray warmup: [{i}/{len(names)}] {name} ready in "

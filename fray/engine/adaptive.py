@@ -1,18 +1,18 @@
 """Adaptive anti-aliasing: more samples only where the image has edges.
 
 After the first pass (one sample at each pixel centre), `refine` marks the pixels whose
-colour differs from one of their 8 neighbours' by more than a threshold (POV-Ray's +A
-colour distance |dR| + |dG| + |dB|, colours clipped to [0, 1]) and renders a stratified
-2 x 2 grid of jittered samples in each (level 1). A pixel goes on to level L + 1 while
-it still differs from a neighbour or its own samples so far spread by more than the
-threshold, up to `depth` levels. Where its samples spread, an edge crosses it: it gets
-the finer 2^(L+1) x 2^(L+1) grid (16, 64 ... new samples). Where they agree and only a
-neighbour differs (an edge along its border, or a sliver the grid missed), it gets the
-previous grid again, with new jitter: as POV-Ray's recursive method 2 (+AM2) subdivides
-only where samples differ, this spends the fine grids where the edge is (screw 320x240,
---aa 0.3, MAE against 64 spp: 0.64x the CPU of refining every such pixel to 4 x 4, error
-0.00046 against 0.00040; depth 3 0.57x, 0.00034 against 0.00032: bench/aa_quality.py).
-A pixel's value is the mean of all its samples.
+colour differs from one of their 4 side neighbours' by more than a threshold (POV-Ray's
++A colour distance |dR| + |dG| + |dB|, colours clipped to [0, 1]; `adaptive_kernels`)
+and renders a stratified 2 x 2 grid of jittered samples in each (level 1). A pixel goes
+on to level L + 1 while it still differs from a neighbour or its own samples so far
+spread by more than the threshold, up to `depth` levels. Where its samples spread, an
+edge crosses it: it gets the finer 2^(L+1) x 2^(L+1) grid (16, 64 ... new samples).
+Where they agree and only a neighbour differs (an edge along its border, or a sliver the
+grid missed), it gets the previous grid again, with new jitter: as POV-Ray's recursive
+method 2 (+AM2) subdivides only where samples differ, this spends the fine grids where
+the edge is (screw 320x240, --aa 0.3, MAE against 64 spp: 0.64x the CPU of refining
+every such pixel to 4 x 4, error 0.00046 against 0.00040; depth 3 0.57x, 0.00034
+against 0.00032: bench/aa_quality.py). A pixel's value is the mean of all its samples.
 
 Which pixels are refined is decided on the whole image between levels, and the random
 numbers of level L are keyed by (level seed, pixel, sample), so the result depends on the
@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .adaptive_kernels import contrast, contrast_at
 from .band import Band
-from .kernels import contrast
 
 __all__ = ["refine", "level_seed"]
 
@@ -84,8 +84,9 @@ def refine(built, scene, shade, trace, width, height, seed, stats, thresh, depth
                 spread[rows], lo[rows], hi[rows] = _clipped_range(rad, n, lo[rows], hi[rows])
         if level == depth:
             break
-        each(lambda a, b: contrast(a, b, beauty, width, height, thresh, flag), n_pix, 1)
+        differs = np.empty(len(sel), dtype=np.bool_)
+        contrast_at(0, len(sel), sel, beauty, width, height, thresh, differs)
         edge = spread > thresh
-        keep = edge | flag[sel]
+        keep = edge | differs
         sel, lo, hi, edge = sel[keep], lo[keep], hi[keep], edge[keep]
     return counts

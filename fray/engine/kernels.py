@@ -18,7 +18,7 @@ from .rng import uniform
 from .sampler import INDEPENDENT, draw2
 from .vecmath import add, dot, face_forward, length, neg, normalize, scale, store3, sub
 
-__all__ = ["camera_rays", "add_sky", "sky", "first_hit_aovs", "strata_rays", "contrast",
+__all__ = ["camera_rays", "add_sky", "sky", "first_hit_aovs", "strata_rays",
            "spawn_origin", "leave_side", "shading_frame", "GRAZE"]
 
 GRAZE = 1e-4  # cosine a direction bent back to its side of a surface keeps with it
@@ -160,31 +160,3 @@ def strata_rays(a, b, right, up, fwd, tan_half, width, height, pixels, grid, see
         sy = (1.0 - 2.0 * (py + jy) / height) * tan_half
         d = add(add(f, scale(r, sx)), scale(u, sy))
         store3(dirs, i, 0, scale(d, 1.0 / length(d)))
-
-
-@numba.njit(cache=True, nogil=True)
-def contrast(a, b, rgb, width, height, thresh, out):
-    """out[p] = True for pixels p in a..b (row-major) whose clipped colour differs from one
-    of its 8 neighbours' by more than `thresh`, difference = |dR| + |dG| + |dB| (POV-Ray's
-    colour distance for +A)."""
-    for p in range(a, b):
-        y = p // width
-        x = p - y * width
-        hit = False
-        for dy in range(-1, 2):
-            yy = y + dy
-            if yy < 0 or yy >= height:
-                continue
-            for dx in range(-1, 2):
-                xx = x + dx
-                if xx < 0 or xx >= width or (dx == 0 and dy == 0):
-                    continue
-                q = yy * width + xx
-                d = 0.0
-                for c in range(3):
-                    u = min(max(rgb[p, c], 0.0), 1.0)
-                    v = min(max(rgb[q, c], 0.0), 1.0)
-                    d += abs(u - v)
-                if d > thresh:
-                    hit = True
-        out[p] = hit

@@ -31,12 +31,30 @@ def test_refines_edges_only_and_counts_samples(disc):
     base = fray.render(disc, W, H)
     b = base.beauty[..., 0]  # 0 or 1 at one sample per pixel
     pad = np.pad(b, 1, mode="edge")
-    same = np.ones_like(b, dtype=bool)  # pixels whose 8 neighbours all look the same
-    for dy in range(3):
-        for dx in range(3):
-            same &= pad[dy:dy + H, dx:dx + W] == b
-    assert np.all(n[same] == 1)
+    differs = np.zeros_like(b, dtype=bool)  # from one of its 4 side neighbours (POV-Ray's)
+    for dy, dx in ((0, 1), (2, 1), (1, 0), (1, 2)):
+        differs |= pad[dy:dy + H, dx:dx + W] != b
+    diagonal = np.zeros_like(b, dtype=bool)  # from a diagonal neighbour only
+    for dy, dx in ((0, 0), (0, 2), (2, 0), (2, 2)):
+        diagonal |= pad[dy:dy + H, dx:dx + W] != b
+    diagonal &= ~differs
+    assert np.any(diagonal)  # the rim has such corners, which must not be refined
+    np.testing.assert_array_equal(n > 1, differs)
     np.testing.assert_array_equal(img.beauty[n == 1], base.beauty[n == 1])
+
+
+def test_contrast_of_listed_pixels_is_that_of_the_image():
+    from fray.engine.adaptive_kernels import contrast, contrast_at
+
+    y, x = np.divmod(np.arange(7 * 5), 7)
+    rgb = np.random.default_rng(5).random((35, 3)) * 0.1 + ((x >= 4) & (y >= 2))[:, None]
+    whole = np.zeros(35, dtype=np.bool_)
+    contrast(0, 35, rgb, 7, 5, 0.3, whole)
+    assert 0 < whole.sum() < 35
+    pixels = np.array([0, 6, 7, 17, 28, 34], dtype=np.int64)  # corners, sides, inside
+    listed = np.zeros(len(pixels), dtype=np.bool_)
+    contrast_at(0, len(pixels), pixels, rgb, 7, 5, 0.3, listed)
+    np.testing.assert_array_equal(listed, whole[pixels])
 
 
 def test_same_image_for_any_threads_and_bands(disc):
