@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .adaptive_kernels import contrast, contrast_at
+from .adaptive_kernels import contrast, contrast_at, fold_level
 from .band import Band
 
 __all__ = ["refine", "level_seed"]
@@ -35,16 +35,6 @@ def level_seed(seed, level):
     """The seed of refinement level `level` (>= 1): distinct per level, so a level's
     samples never repeat another level's, and below 2**63 for the kernels."""
     return (int(seed) * 0x9E3779B97F4A7C15 + level * 0xBF58476D1CE4E5B9) % 2**63
-
-
-def _clipped_range(rad, n, lo, hi):
-    """A level's (pixels * n, 3) radiance folded into the per-pixel minimum `lo` and
-    maximum `hi` (pixels, 3) of the clipped colours so far: (spread, lo, hi), spread =
-    sum(hi - lo)."""
-    c = np.clip(rad.reshape(-1, n, 3), 0.0, 1.0)
-    lo = np.minimum(lo, c.min(axis=1))
-    hi = np.maximum(hi, c.max(axis=1))
-    return (hi - lo).sum(axis=1), lo, hi
 
 
 def refine(built, scene, shade, trace, width, height, seed, stats, thresh, depth, beauty,
@@ -61,6 +51,7 @@ def refine(built, scene, shade, trace, width, height, seed, stats, thresh, depth
     lo = np.clip(beauty[sel], 0.0, 1.0)  # the pixel-centre sample's colour
     hi = lo.copy()
     edge = np.ones(len(sel), dtype=np.bool_)  # level 1: every flagged pixel, 2 x 2
+    buffers = {}  # the bands' ray arrays, reused (`Band.buffer`)
     for level in range(1, depth + 1):
         if len(sel) == 0:
             break
@@ -73,15 +64,10 @@ def refine(built, scene, shade, trace, width, height, seed, stats, thresh, depth
             for k0 in range(0, len(group), step):
                 rows = group[k0:k0 + step]
                 pixels = sel[rows]
-                band = Band(built, scene, pixels, n, lseed, stats)
+                band = Band(built, scene, pixels, n, lseed, stats, buffers=buffers)
                 rad, first = trace(band, shade, grid)
-                c = counts[pixels]
-                beauty[pixels] = (beauty[pixels] * c[:, None]
-                                  + rad.reshape(-1, n, 3).sum(axis=1)) / (c + n)[:, None]
-                hits = (first.obj >= 0).reshape(-1, n).sum(axis=1)
-                alpha[pixels] = (alpha[pixels] * c + hits) / (c + n)
-                counts[pixels] = c + n
-                spread[rows], lo[rows], hi[rows] = _clipped_range(rad, n, lo[rows], hi[rows])
+                fold_level(pixels, rows, n, rad, first.obj, beauty, alpha, counts, lo, hi,
+                           spread)
         if level == depth:
             break
         differs = np.empty(len(sel), dtype=np.bool_)

@@ -1,5 +1,5 @@
 """numba kernels of adaptive anti-aliasing (`adaptive.refine`): which pixels differ from
-a neighbour.
+a neighbour, and a level's samples folded into the image.
 
 The neighbours are the 4 that share a side, as POV-Ray's +A compares each pixel with the
 one to its left and the one above (and refines both). The 8-neighbourhood refined 1.4x the
@@ -11,7 +11,7 @@ which covers little of it.
 
 import numba
 
-__all__ = ["contrast", "contrast_at"]
+__all__ = ["contrast", "contrast_at", "fold_level"]
 
 
 @numba.njit(inline="always", cache=True)
@@ -49,3 +49,55 @@ def contrast_at(a, b, pixels, rgb, width, height, thresh, out):
     levels only the pixels still refined are asked, not the whole image."""
     for i in range(a, b):
         out[i] = _differs(rgb, pixels[i], width, height, thresh)
+
+
+@numba.njit(inline="always", cache=True)
+def _min_nan(x, y):
+    """np.minimum's value: NaN if either is NaN."""
+    if x != x or y != y:
+        return x + y
+    return x if x < y else y
+
+
+@numba.njit(inline="always", cache=True)
+def _max_nan(x, y):
+    """np.maximum's value: NaN if either is NaN."""
+    if x != x or y != y:
+        return x + y
+    return x if x > y else y
+
+
+@numba.njit(cache=True, nogil=True)
+def fold_level(pixels, rows, n, rad, obj, beauty, alpha, counts, lo, hi, spread):
+    """Fold one level's samples into the image: for each i, pixel pixels[i] (refine's row
+    rows[i]) takes its n new samples rad[i n : (i + 1) n] into its mean colour and alpha
+    (hits: obj >= 0) and its sample count; lo[rows[i]], hi[rows[i]] widen to the clipped
+    colours' range and spread[rows[i]] is its sum over channels.  The same arithmetic in
+    the same order as NumPy's per-level arrays did (one pass instead of ~15 array
+    operations on fancy-indexed copies: screw 640x480 --aa 0.3, ~1.3 ms per 5,000
+    pixels in `_clipped_range` alone)."""
+    for i in range(len(pixels)):
+        p = pixels[i]
+        r = rows[i]
+        c = counts[p]
+        s0 = i * n
+        hits = 0
+        for k in range(n):
+            if obj[s0 + k] >= 0:
+                hits += 1
+        for ch in range(3):
+            s = rad[s0, ch]
+            for k in range(1, n):
+                s += rad[s0 + k, ch]
+            beauty[p, ch] = (beauty[p, ch] * c + s) / (c + n)
+            low = _min_nan(_max_nan(rad[s0, ch], 0.0), 1.0)  # np.clip's value
+            high = low
+            for k in range(1, n):
+                v = _min_nan(_max_nan(rad[s0 + k, ch], 0.0), 1.0)
+                low = _min_nan(low, v)
+                high = _max_nan(high, v)
+            lo[r, ch] = _min_nan(lo[r, ch], low)
+            hi[r, ch] = _max_nan(hi[r, ch], high)
+        alpha[p] = (alpha[p] * c + hits) / (c + n)
+        counts[p] = c + n
+        spread[r] = (hi[r, 0] - lo[r, 0]) + (hi[r, 1] - lo[r, 1]) + (hi[r, 2] - lo[r, 2])

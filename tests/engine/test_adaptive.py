@@ -80,3 +80,37 @@ def test_bad_settings():
         fray.render(None, 4, 3, aa=0.3, aa_depth=0)
     with pytest.raises(ValueError, match="spp"):
         fray.render(None, 4, 3, spp=4, aa=0.3)
+
+
+@pytest.mark.parametrize("n", [4, 16, 64])
+def test_fold_level_is_the_arrays_arithmetic(n):
+    """`fold_level` gives, bit for bit, what the per-level NumPy arrays gave: the mean of
+    old and new samples, alpha, counts, and the clipped colours' range (NaN kept)."""
+    from fray.engine.adaptive_kernels import fold_level
+
+    rng = np.random.default_rng(n)
+    beauty, alpha = rng.random((50, 3)) * 1.5, rng.random(50)
+    counts = rng.integers(1, 30, 50)
+    sel = np.sort(rng.choice(50, 30, replace=False))
+    lo = np.clip(beauty[sel], 0, 1) * 0.9
+    hi = lo + 0.05
+    rows = np.sort(rng.choice(30, 20, replace=False))
+    pixels = sel[rows]
+    rad = rng.random((20 * n, 3)) * 1.4 - 0.1
+    rad[5, 1] = np.nan
+    obj = rng.integers(-1, 3, 20 * n)
+    want = [beauty.copy(), alpha.copy(), counts.copy(), lo.copy(), hi.copy(), np.zeros(30)]
+    b, a, c_, lo_, hi_, spread = want
+    c = c_[pixels]
+    b[pixels] = (b[pixels] * c[:, None] + rad.reshape(-1, n, 3).sum(axis=1)) / (c + n)[:, None]
+    a[pixels] = (a[pixels] * c + (obj >= 0).reshape(-1, n).sum(axis=1)) / (c + n)
+    c_[pixels] = c + n
+    clipped = np.clip(rad.reshape(-1, n, 3), 0.0, 1.0)
+    lo_[rows] = np.minimum(lo_[rows], clipped.min(axis=1))
+    hi_[rows] = np.maximum(hi_[rows], clipped.max(axis=1))
+    spread[rows] = (hi_[rows] - lo_[rows]).sum(axis=1)
+    got = [beauty, alpha, counts, lo, hi, np.zeros(30)]
+    fold_level(pixels, rows, n, rad, obj, *got)
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(g, w)
+    assert np.isnan(got[0][pixels[5 // n], 1]) and counts[pixels[0]] == want[2][pixels[0]]
