@@ -71,8 +71,8 @@ def main():
             res = json.loads(r.stdout.splitlines()[-1])
             samples = res.pop("samples")
             for k, (cpu, mae) in res.items():
-                extra = f"  {samples / (w * h):.2f} spp" if k.startswith("aa") else ""
-                print(f"{scene:6s} {col:6s} {k:18s} cpu {cpu:6.3f}  MAE {mae:.5f}{extra}")
+                extra = f"  {samples / (w * h):.3f} spp" if k.startswith("aa") else ""
+                print(f"{scene:6s} {col:6s} {k:18s} cpu {cpu:6.3f}  MAE {mae:.6f}{extra}")
 
 
 if __name__ == "__main__":
