@@ -31,12 +31,30 @@ def test_refines_edges_only_and_counts_samples(disc):
     base = fray.render(disc, W, H)
     b = base.beauty[..., 0]  # 0 or 1 at one sample per pixel
     pad = np.pad(b, 1, mode="edge")
-    same = np.ones_like(b, dtype=bool)  # pixels whose 8 neighbours all look the same
-    for dy in range(3):
-        for dx in range(3):
-            same &= pad[dy:dy + H, dx:dx + W] == b
-    assert np.all(n[same] == 1)
+    differs = np.zeros_like(b, dtype=bool)  # from one of its 4 side neighbours (POV-Ray's)
+    for dy, dx in ((0, 1), (2, 1), (1, 0), (1, 2)):
+        differs |= pad[dy:dy + H, dx:dx + W] != b
+    diagonal = np.zeros_like(b, dtype=bool)  # from a diagonal neighbour only
+    for dy, dx in ((0, 0), (0, 2), (2, 0), (2, 2)):
+        diagonal |= pad[dy:dy + H, dx:dx + W] != b
+    diagonal &= ~differs
+    assert np.any(diagonal)  # the rim has such corners, which must not be refined
+    np.testing.assert_array_equal(n > 1, differs)
     np.testing.assert_array_equal(img.beauty[n == 1], base.beauty[n == 1])
+
+
+def test_contrast_of_listed_pixels_is_that_of_the_image():
+    from fray.engine.adaptive_kernels import contrast, contrast_at
+
+    y, x = np.divmod(np.arange(7 * 5), 7)
+    rgb = np.random.default_rng(5).random((35, 3)) * 0.1 + ((x >= 4) & (y >= 2))[:, None]
+    whole = np.zeros(35, dtype=np.bool_)
+    contrast(0, 35, rgb, 7, 5, 0.3, whole)
+    assert 0 < whole.sum() < 35
+    pixels = np.array([0, 6, 7, 17, 28, 34], dtype=np.int64)  # corners, sides, inside
+    listed = np.zeros(len(pixels), dtype=np.bool_)
+    contrast_at(0, len(pixels), pixels, rgb, 7, 5, 0.3, listed)
+    np.testing.assert_array_equal(listed, whole[pixels])
 
 
 def test_same_image_for_any_threads_and_bands(disc):
@@ -62,3 +80,37 @@ def test_bad_settings():
         fray.render(None, 4, 3, aa=0.3, aa_depth=0)
     with pytest.raises(ValueError, match="spp"):
         fray.render(None, 4, 3, spp=4, aa=0.3)
+
+
+@pytest.mark.parametrize("n", [4, 16, 64])
+def test_fold_level_is_the_arrays_arithmetic(n):
+    """`fold_level` gives, bit for bit, what the per-level NumPy arrays gave: the mean of
+    old and new samples, alpha, counts, and the clipped colours' range (NaN kept)."""
+    from fray.engine.adaptive_kernels import fold_level
+
+    rng = np.random.default_rng(n)
+    beauty, alpha = rng.random((50, 3)) * 1.5, rng.random(50)
+    counts = rng.integers(1, 30, 50)
+    sel = np.sort(rng.choice(50, 30, replace=False))
+    lo = np.clip(beauty[sel], 0, 1) * 0.9
+    hi = lo + 0.05
+    rows = np.sort(rng.choice(30, 20, replace=False))
+    pixels = sel[rows]
+    rad = rng.random((20 * n, 3)) * 1.4 - 0.1
+    rad[5, 1] = np.nan
+    obj = rng.integers(-1, 3, 20 * n)
+    want = [beauty.copy(), alpha.copy(), counts.copy(), lo.copy(), hi.copy(), np.zeros(30)]
+    b, a, c_, lo_, hi_, spread = want
+    c = c_[pixels]
+    b[pixels] = (b[pixels] * c[:, None] + rad.reshape(-1, n, 3).sum(axis=1)) / (c + n)[:, None]
+    a[pixels] = (a[pixels] * c + (obj >= 0).reshape(-1, n).sum(axis=1)) / (c + n)
+    c_[pixels] = c + n
+    clipped = np.clip(rad.reshape(-1, n, 3), 0.0, 1.0)
+    lo_[rows] = np.minimum(lo_[rows], clipped.min(axis=1))
+    hi_[rows] = np.maximum(hi_[rows], clipped.max(axis=1))
+    spread[rows] = (hi_[rows] - lo_[rows]).sum(axis=1)
+    got = [beauty, alpha, counts, lo, hi, np.zeros(30)]
+    fold_level(pixels, rows, n, rad, obj, *got)
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(g, w)
+    assert np.isnan(got[0][pixels[5 // n], 1]) and counts[pixels[0]] == want[2][pixels[0]]
