@@ -124,6 +124,8 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     tw, th = wx1 - wx0, wy1 - wy0  # the window rendered, its pixel i the image's below
 
     def image_pixels(local):
+        if tw == width:  # whole rows: the same numbers without two integer divisions
+            return local + wy0 * width
         return (wy0 + local // tw) * width + wx0 + local % tw
     integrator = scene.integrator if integrator is None else integrator
     shade = get_integrator(integrator)

@@ -51,13 +51,15 @@ def _object_of_geom(scene: BuiltScene) -> np.ndarray:
 
 
 def _nearer_implicits(scene: BuiltScene, origins, dirs, tmax, t, obj, offset, stats,
-                      shadow=False):
+                      shadow=False, rows=None):
     """March each implicit surface up to the nearest hit so far, lowering t, obj and offset
     in place where it is nearer.  Returns (surface, mask) for each one that won rays, in
     order, so a caller can fill in surface data (later masks override earlier ones).
     A `shadow` query needs no distance behind an opaque object: rays already stopped by
     one are not marched, and an opaque surface is asked only whether it is crossed
-    (any-hit: t is then only known to be no later than its first crossing)."""
+    (any-hit: t is then only known to be no later than its first crossing). With `rows`
+    the rays are those rows of origins and dirs (read in place); t, obj, offset, tmax
+    and the masks are per row."""
     won = []
     if not scene.implicits:
         return won
@@ -67,7 +69,7 @@ def _nearer_implicits(scene: BuiltScene, origins, dirs, tmax, t, obj, offset, st
         t_limit[(obj >= 0) & opaque[np.maximum(obj, 0)]] = 0.0
     for k, surf in enumerate(scene.implicits):
         any_hit = shadow and bool(opaque[scene.implicit_objects[k]])
-        tk = surf.intersect(origins, dirs, t_limit, stats, any_hit=any_hit)
+        tk = surf.intersect(origins, dirs, t_limit, stats, any_hit=any_hit, rows=rows)
         better = tk < t_limit
         if not np.any(better):
             continue
@@ -112,10 +114,22 @@ def _implicits_only(scene: BuiltScene) -> bool:
 
 def _all_miss(n):
     """What `closest_hit`'s surface pass gives rays that miss every mesh and exact shape
-    (`embree_kernels.surface_kernel`): for a scene with neither, without that pass."""
+    (`embree_kernels.surface_kernel`): for a scene with neither, without that pass. The
+    geometric normal is the shading normal's array (an implicit's hit has one normal)."""
     position = np.full((n, 3), np.nan)
-    return (position, np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 2)),
-            np.full(n, np.inf), position, np.zeros(n), np.full(n, -1, dtype=np.int32))
+    normal = np.zeros((n, 3))
+    return (position, normal, normal, np.zeros((n, 2)), np.full(n, np.inf), position,
+            np.zeros(n), np.full(n, -1, dtype=np.int32))
+
+
+def _put_rows(dst, rows, src):
+    """dst[rows] = src for (n, 3) float64 arrays: each row moved as one 24-byte item where
+    dst is C-contiguous (NumPy's scatter of (n, 3) rows costs ~20 ns a row, this ~8)."""
+    if not dst.flags.c_contiguous:
+        dst[rows] = src
+        return
+    item = np.dtype((np.void, 24))
+    dst.view(item)[rows, 0] = np.ascontiguousarray(src).view(item)[:, 0]
 
 
 def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
@@ -128,16 +142,19 @@ def closest_hit(scene: BuiltScene, origins, dirs, tmax=np.inf,
     else:
         position, normal, geo, uv, t, lift, offset, obj = _meshes_and_quadrics(
             scene, o, d, tmax)
-    for surf, better in _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats):
+    for surf, better in _nearer_implicits(scene, o, d, tmax, t, obj, offset, stats):
         rows = np.flatnonzero(better)
-        p = origins[rows] + t[rows, None] * dirs[rows]
-        nrm = surf.normals(p, -dirs[rows])
-        position[rows] = p
+        dr = np.take(d, rows, axis=0)
+        p = (o[:1] if o.strides[0] == 0 else np.take(o, rows, axis=0)) \
+            + t[rows, None] * dr  # camera rays: one eye, broadcast
+        nrm = np.ascontiguousarray(surf.normals(p, -dr))
+        _put_rows(position, rows, p)
         if lift is not position:
-            lift[rows] = p
-        normal[rows] = nrm
-        geo[rows] = nrm
-        uv[rows] = 0.0
+            _put_rows(lift, rows, p)
+        _put_rows(normal, rows, nrm)
+        if geo is not normal:
+            _put_rows(geo, rows, nrm)
+            uv[rows] = 0.0  # (without meshes uv is zeros throughout)
         offset[rows] = surf.spawn_offsets(p, nrm)
     return Hits(t, obj, position, normal, geo, uv, offset, lift)
 
@@ -175,20 +192,24 @@ def _meshes_and_quadrics(scene: BuiltScene, o, d, tmax):
     return position, normal, geo, uv, t, lift, offset, obj
 
 
-def _nearest(scene: BuiltScene, origins, dirs, tmax, stats):
+def _nearest(scene: BuiltScene, origins, dirs, tmax, stats, rows=None):
     """(t, obj, offset) of the closest hits: `closest_hit` without the surface data that
-    shadow rays never use (positions, normals, uv)."""
+    shadow rays never use (positions, normals, uv). With `rows`, of those rows of
+    origins and dirs (tmax and the results per row)."""
     acc = scene.accelerator
-    if _implicits_only(scene):
-        t, obj = np.full(len(origins), np.inf), np.full(len(origins), -1, dtype=np.int32)
-        offset = np.full(len(origins), acc.epsilon)
-        _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats, shadow=True)
+    n = len(origins) if rows is None else len(rows)
+    t, obj = np.full(n, np.inf), np.full(n, -1, dtype=np.int32)
+    offset = np.full(n, acc.epsilon)
+    if _implicits_only(scene):  # the implicits read the rows in place
+        _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats, shadow=True,
+                          rows=rows)
         return t, obj, offset
+    if rows is not None:
+        origins, dirs = np.take(origins, rows, axis=0), np.take(dirs, rows, axis=0)
     q, tmax_mesh = _quadrics_first(scene, origins, dirs, tmax)
     mh = acc.intersect(origins, dirs, tmax_mesh)
     t = acc.distances(mh, origins, dirs)
     obj = _object_of_geom(scene)[mh.geom]
-    offset = np.full(len(origins), acc.epsilon)
     if q is not None:
         _take_quadrics(scene, q, origins, dirs, t, obj, offset)
     _nearer_implicits(scene, origins, dirs, tmax, t, obj, offset, stats, shadow=True)
@@ -212,31 +233,37 @@ def shadow_transmittance(scene: BuiltScene, origins, dirs, tmax, stats=None, lay
             blocked = scene.accelerator.occluded(origins, dirs, tmax, rows=todo)
             result[todo[~blocked]] = 1.0
         return result
-    result = np.ones((n, 3))
-    result[tmax <= 0] = 0.0
-    o = origins[todo]
-    d = dirs[todo]
+    result = np.empty((n, 3))
+    result[:] = ~(tmax <= 0)[:, None]  # 1, or 0 where tmax <= 0
+    colour = np.ascontiguousarray(mats[:, MAT_COLOR:MAT_COLOR + 3])
+    # the first layer reads the rays in place (rows); later ones start past an occluder
+    o, d, rows = origins, dirs, todo
     left = tmax[todo]
     for _ in range(layers):
         if len(todo) == 0:
             break
-        t, obj, offset = _nearest(scene, o, d, left, stats)
+        t, obj, offset = _nearest(scene, o, d, left, stats, rows)
         blocked = obj >= 0
         if not np.any(blocked):
             break
-        m = mats[obj[blocked]]
-        trans = m[:, MAT_TRANSMISSION]
-        filt = trans[:, None] * m[:, MAT_COLOR:MAT_COLOR + 3]
+        hit_obj = obj[blocked]
+        trans = mats[hit_obj, MAT_TRANSMISSION]
+        filt = trans[:, None] * np.take(colour, hit_obj, axis=0)
         idx = todo[blocked]
-        result[idx] *= filt
+        if rows is not None:  # the first layer: result[idx] is 1 there, and 1 * x == x
+            _put_rows(result, idx, filt)
+        else:
+            result[idx] *= filt
         go_on = trans > 0
         # continue through transparent occluders only
         cont = np.nonzero(blocked)[0][go_on]
         step = t[cont] + offset[cont]
-        o = o[cont] + step[:, None] * d[cont]
+        ray = cont if rows is None else rows[cont]
+        o = o[ray] + step[:, None] * d[ray]
         left = left[cont] - step
-        d = d[cont]
+        d = d[ray]
         todo = todo[cont]
+        rows = None
         keep = left > 0
         o, d, left, todo = o[keep], d[keep], left[keep], todo[keep]
     else:

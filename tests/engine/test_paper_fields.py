@@ -25,11 +25,14 @@ def _primary_rays(scene):
 
 def _brute(surface, o, d, step):
     """First root along each ray by fixed steps of `step`, then 60 bisections."""
-    from fray.engine.clip_kernels import clip_to_box
+    from fray.engine.clip_kernels import clip_and_gather
 
     n = len(o)
-    t0, t1 = np.empty(n), np.empty(n)
-    clip_to_box(o, d, surface.lo, surface.hi, np.zeros(n), np.full(n, np.inf), t0, t1)
+    t0, t1 = np.empty(n), np.empty(n)  # each ray's part inside the box (the slab test)
+    gathered = (np.empty((n, 3)), np.empty((n, 3)), np.empty(n), np.empty(n),
+                np.empty(n, dtype=np.int64))
+    clip_and_gather(np.ascontiguousarray(o), np.ascontiguousarray(d), np.zeros(0, np.int64),
+                    False, surface.lo, surface.hi, np.array([np.inf]), t0, t1, *gathered)
     lo, hi = np.full(n, np.nan), np.full(n, np.nan)  # bracket of the first sign change
     live = np.nonzero(t1 > t0)[0]
     ta = t0[live].copy()

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..envmap import background
-from ..layout import LIGHT_SAMPLES
+from ..layout import LIGHT_SAMPLES, MAT_REFLECTION, MAT_TRANSMISSION
 from ..texturing import hit_materials
 from ..tracer import clear_lifts, closest_hit, shadow_transmittance
 from .whitted_kernels import add_hit_radiance, light_samples, scatter
@@ -28,6 +28,13 @@ def _max3(w):
     """w.max(axis=1) of an (n, 3) array, NaN included, in two elementwise passes: 8x
     faster than the reduction over rows of three (measured, 100k rows)."""
     return np.maximum(np.maximum(w[:, 0], w[:, 1]), w[:, 2])
+
+
+def _can_scatter(materials):
+    """Whether any row of the material table reflects or refracts: where none does,
+    `scatter` weighs each ray by 0 * (something), never above MIN_WEIGHT."""
+    return bool(np.any(materials[:, MAT_REFLECTION] != 0)
+                or np.any(materials[:, MAT_TRANSMISSION] > 0))
 
 
 def radiance(band, origins, dirs, first):
@@ -75,6 +82,8 @@ def radiance(band, origins, dirs, first):
             vis = shadow_transmittance(built, so, sd, st, stats)
         sums(add_hit_radiance, m, rad, sample_id, weight, idx, mrow, materials, ambient,
              srgb, vis, total)
+        if not _can_scatter(materials):
+            break  # `scatter` would give every ray a weight of 0 (or NaN): all dropped
         ro, rd, rw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         to, td, tw = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         band.each(scatter, m, idx, mrow, h.position, normal, h.geo_normal, dirs, materials,
