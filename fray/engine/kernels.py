@@ -59,6 +59,20 @@ def shading_frame(ns, ng, v):
     return leave_side(n, neg(v)), gf, outside
 
 
+@numba.njit(inline="always", cache=True)
+def pixel_xy(p, width, inv_width):
+    """(x, y) of row-major pixel p >= 0 of an image `width` wide (inv_width = 1 / width):
+    y = p // width from a float product corrected by one, exact while p / width < 2^52
+    (the product is within 2^-52 relative of p / width). An int64 division costs ~4 ns,
+    as much as the rest of a camera ray."""
+    y = int(p * inv_width)
+    if y * width > p:
+        y -= 1
+    elif (y + 1) * width <= p:
+        y += 1
+    return p - y * width, y
+
+
 @numba.njit(cache=True, nogil=True)
 def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed, dirs,
                 sampler=INDEPENDENT):
@@ -66,6 +80,7 @@ def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed
     each jittered by `sampler`'s pair DIM_PIXEL (none at spp=1). All start at the eye,
     which the caller broadcasts rather than storing n copies."""
     aspect = width / height
+    inv_width = 1.0 / width
     r = (right[0], right[1], right[2])
     u = (up[0], up[1], up[2])
     f = (fwd[0], fwd[1], fwd[2])
@@ -76,8 +91,7 @@ def camera_rays(a, b, right, up, fwd, tan_half, width, height, pixels, spp, seed
         else:
             p = pixels[i // spp]
             s = i % spp
-        py = p // width
-        px = p - py * width
+        px, py = pixel_xy(p, width, inv_width)
         if spp == 1:
             jx = 0.5
             jy = 0.5
@@ -145,6 +159,7 @@ def strata_rays(a, b, right, up, fwd, tan_half, width, height, pixels, grid, see
     ``pixels[i // grid**2]`` is jittered inside cell (s % grid, s // grid) of a grid x grid
     split of the pixel (stratified: no two samples of a level crowd one corner)."""
     aspect = width / height
+    inv_width = 1.0 / width
     n = grid * grid
     r = (right[0], right[1], right[2])
     u = (up[0], up[1], up[2])
@@ -152,8 +167,7 @@ def strata_rays(a, b, right, up, fwd, tan_half, width, height, pixels, grid, see
     for i in range(a, b):
         p = pixels[i // n]
         s = i % n
-        py = p // width
-        px = p - py * width
+        px, py = pixel_xy(p, width, inv_width)
         jx = ((s % grid) + uniform(seed, p, s, DIM_PIXEL)) / grid
         jy = ((s // grid) + uniform(seed, p, s, DIM_PIXEL + 1)) / grid
         sx = (2.0 * (px + jx) / width - 1.0) * tan_half * aspect
@@ -167,9 +181,9 @@ def contrast(a, b, rgb, width, height, thresh, out):
     """out[p] = True for pixels p in a..b (row-major) whose clipped colour differs from one
     of its 8 neighbours' by more than `thresh`, difference = |dR| + |dG| + |dB| (POV-Ray's
     colour distance for +A)."""
+    inv_width = 1.0 / width
     for p in range(a, b):
-        y = p // width
-        x = p - y * width
+        x, y = pixel_xy(p, width, inv_width)
         hit = False
         for dy in range(-1, 2):
             yy = y + dy

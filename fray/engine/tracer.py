@@ -73,10 +73,10 @@ def _nearer_implicits(scene: BuiltScene, origins, dirs, tmax, t, obj, offset, st
         better = tk < t_limit
         if not np.any(better):
             continue
-        t[better] = tk[better]
-        t_limit[better] = tk[better]
-        obj[better] = scene.implicit_objects[k]
-        offset[better] = surf.offset
+        np.copyto(t, tk, where=better)  # t[better] = tk[better], without the gathers
+        np.copyto(t_limit, tk, where=better)
+        np.copyto(obj, scene.implicit_objects[k], where=better)
+        np.copyto(offset, surf.offset, where=better)
         won.append((surf, better))
     return won
 

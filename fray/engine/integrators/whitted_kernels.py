@@ -124,8 +124,12 @@ def light_samples(a, b, idx, mrow, pos, lift, normal, geo_normal, dirs, material
         r = idx[i]
         m = mrow[r]
         v = load3(dirs, r, 0)
-        pixel = pixels[sample_id[r] // spp]
-        sample = sample_id[r] % spp
+        if spp == 1:  # integer divisions cost more than the rest of a point light's work
+            pixel = pixels[sample_id[r]]
+            sample = 0
+        else:
+            pixel = pixels[sample_id[r] // spp]
+            sample = sample_id[r] % spp
         ng = load3(geo_normal, r, 0)
         n, _, outside = shading_frame(load3(normal, r, 0), ng, v)
         kd = materials[m, MAT_DIFFUSE]
