@@ -138,10 +138,13 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     stats = TraceStats()
     beauty = np.zeros((th * tw, 3))
     alpha = np.zeros(th * tw)
-    depth = np.full(th * tw, np.inf)
-    normal = np.zeros((th * tw, 3))
-    albedo = np.zeros((th * tw, 3))
-    object_id = np.full(th * tw, -1.0)
+    # planes no later pass reads are kept as the image stores them: the kernels round
+    # each value to float32 as it is written (as the copy to float32 did, after); 33 MB
+    # less to zero, fill and convert at 640x480
+    depth = np.full(th * tw, np.inf, dtype=np.float32)
+    normal = np.zeros((th * tw, 3), dtype=np.float32)
+    albedo = np.zeros((th * tw, 3), dtype=np.float32)
+    object_id = np.full(th * tw, -1.0, dtype=np.float32)
     rows_per_band = bands or max(1, min(th, 65536 // max(1, tw * spp) + 1))
     done_rows = 0
     counts = None
@@ -159,8 +162,9 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
             textured_albedo(built, first, local, spp, albedo)
             planes = {"albedo": albedo, "normal": normal}
             for name, per_sample in band.aovs.items():  # the integrator's own AOVs
-                band.each(pixel_means_kernel, len(local), per_sample, spp, r0 * tw,
-                          planes[name])
+                means = band.buffer("aov means", (len(local), 3))  # float64, as beauty's
+                band.each(pixel_means_kernel, len(local), per_sample, spp, 0, means)
+                planes[name][r0 * tw:r1 * tw] = means
             done_rows = r1
             if progress is not None:
                 progress(done_rows, th)
@@ -185,8 +189,8 @@ def render(scene, width=640, height=480, spp=1, seed=0, threads=None, progress=N
     def tile(a):  # the asked-for tile of a window-sized plane
         return a.reshape(th, tw, *a.shape[1:])[y0 - wy0:y1 - wy0, x0 - wx0:x1 - wx0]
 
-    def crop(a):
-        return tile(a).astype(np.float32)
+    def crop(a):  # a float32 plane of the whole image is stored as it is
+        return np.ascontiguousarray(tile(a), dtype=np.float32)
 
     aovs = {}
     if aa is not None:
