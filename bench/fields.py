@@ -133,21 +133,27 @@ print(statistics.median(cpu))
 """
 
 
-def render_only(after, before, runs):
-    """Median CPU of fray.render alone, per scene and checkout (the trace, no start-up)."""
+def render_only(after, before, runs, rounds):
+    """Median CPU of fray.render alone, per scene and checkout (the trace, no start-up):
+    `rounds` warm processes per checkout, the checkouts alternated (the order swapped each
+    round), each the median of `runs` renders; the median of those medians. One process
+    per checkout run back to back read 1.31 on unchanged code (session 8): the machine's
+    speed drifts between two processes as much as the changes measured."""
     trees = {"fray": after} | ({"before": before} if before else {})
     rows = [("screw", "-"), ("blend", "-"), (str(ROOT / "bench/scenes/field150.py"), "-"),
             ("screw", "0.3"), ("blend", "0.3")]
-    print(f"render-only CPU s, median of {runs} renders in one warm process, 640x480")
+    print(f"render-only CPU s, median over {rounds} alternated warm processes of each one's"
+          f" median of {runs} renders, 640x480")
     for scene, aa in rows:
-        med = {}
-        for col, tree in trees.items():
-            if aa != "-" and not _has_aa(tree):
-                continue
-            env = {**os.environ, "NUMBA_CACHE_DIR": f"/tmp/numba-bench-{col}"}
-            r = subprocess.run([sys.executable, "-c", _RENDER_ONLY, str(tree), scene, str(runs),
-                                aa], capture_output=True, text=True, env=env, check=True)
-            med[col] = float(r.stdout.split()[-1])
+        meds = {col: [] for col, tree in trees.items() if aa == "-" or _has_aa(tree)}
+        for k in range(rounds):
+            for col in (list(meds) if k % 2 == 0 else list(meds)[::-1]):
+                env = {**os.environ, "NUMBA_CACHE_DIR": f"/tmp/numba-bench-{col}"}
+                r = subprocess.run([sys.executable, "-c", _RENDER_ONLY, str(trees[col]), scene,
+                                    str(runs), aa], capture_output=True, text=True, env=env,
+                                   check=True)
+                meds[col].append(float(r.stdout.split()[-1]))
+        med = {col: statistics.median(v) for col, v in meds.items()}
         ratio = f"  fray/before {med['fray'] / med['before']:.2f}" if len(med) == 2 else ""
         cells = "  ".join(f"{c} {v:.3f}" for c, v in med.items())
         print(f"{Path(scene).stem:9s}{' aa ' + aa if aa != '-' else '':8s}{cells}{ratio}")
@@ -161,11 +167,13 @@ def main():
     ap.add_argument("--cold", action="store_true", help="also time a first run")
     ap.add_argument("--render-only", action="store_true",
                     help="only the render's own CPU, in-process (no start-up)")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="--render-only: warm processes per checkout, alternated")
     ap.add_argument("--no-pyc", action="store_true",
                     help="fray's processes keep the environment's bytecode setting")
     args = ap.parse_args()
     if args.render_only:
-        return render_only(args.after, args.before, args.runs)
+        return render_only(args.after, args.before, args.runs, args.rounds)
     out = Path(tempfile.mkdtemp())
     rows = commands(out, args.after, args.before, pyc=not args.no_pyc)
     times = {(r, c): [] for r, cols in rows.items() for c in cols}
