@@ -11,6 +11,8 @@ which covers little of it.
 
 import numba
 
+from .kernels import hits_among
+
 __all__ = ["contrast", "contrast_at", "fold_level"]
 
 
@@ -81,10 +83,7 @@ def fold_level(pixels, rows, n, rad, obj, beauty, alpha, counts, lo, hi, spread)
         r = rows[i]
         c = counts[p]
         s0 = i * n
-        hits = 0
-        for k in range(n):
-            if obj[s0 + k] >= 0:
-                hits += 1
+        hits = hits_among(obj, s0, n)
         for ch in range(3):
             s = rad[s0, ch]
             for k in range(1, n):

@@ -131,6 +131,17 @@ def add_sky(a, b, radiance, sample_id, weight, dirs, obj, horizon, zenith):
                 radiance[s, c] += weight[i, c] * le[c]
 
 
+@numba.njit(inline="always", cache=True)
+def hits_among(obj, s0, n):
+    """How many of the n samples s0 .. s0 + n - 1 hit an object (obj >= 0): a pixel's
+    alpha is this over its sample count (`first_hit_aovs`, adaptive `fold_level`)."""
+    hits = 0
+    for k in range(n):
+        if obj[s0 + k] >= 0:
+            hits += 1
+    return hits
+
+
 @numba.njit(cache=True, nogil=True)
 def first_hit_aovs(a, b, pixels, spp, obj, t, normal, materials, alpha, depth, normal_out,
                    albedo, object_id):
@@ -139,11 +150,7 @@ def first_hit_aovs(a, b, pixels, spp, obj, t, normal, materials, alpha, depth, n
     for j in range(a, b):
         p = pixels[j]
         s0 = j * spp
-        hits = 0
-        for s in range(spp):
-            if obj[s0 + s] >= 0:
-                hits += 1
-        alpha[p] = hits / spp
+        alpha[p] = hits_among(obj, s0, spp) / spp
         m = obj[s0]
         if m >= 0:
             depth[p] = t[s0]
