@@ -300,6 +300,33 @@ def _runtime_in_background():
     threading.Thread(target=run, name="fray-nrt").start()
 
 
+def _type_plain_arrays_directly():
+    """numba types each new kind of array argument in Python once per process, and its
+    rule first asks whether the array is a numpy.ma.MaskedArray: the first such check
+    imports numpy.ma (7 ms of CPU, measured), which no render uses. An array whose type
+    is exactly ndarray is no MaskedArray (a subclass); it is typed here as numba's rule
+    types it (`tests/test_startup.py` compares the two), anything else by numba's rule."""
+    import numpy as np
+    from numba.core import errors, types
+    from numba.core.typing import typeof
+    from numba.np import numpy_support
+
+    full = typeof._typeof_ndarray
+
+    def typeof_ndarray(val, c):
+        if type(val) is not np.ndarray:
+            return full(val, c)
+        try:
+            dtype = numpy_support.from_dtype(val.dtype)
+        except errors.NumbaNotImplementedError:
+            raise errors.NumbaValueError(f"Unsupported array dtype: {val.dtype}") from None
+        layout = numpy_support.map_layout(val)
+        return types.Array(dtype, val.ndim, layout, readonly=not val.flags.writeable)
+
+    typeof_ndarray.__doc__ = full.__doc__
+    typeof.typeof_impl.register(np.ndarray)(typeof_ndarray)
+
+
 def steer():
     """All of the above, once, before any fray kernel module is imported; and fray's
     cache stamps, which follow a kernel's imports across files (fray._cache_stamps)."""
@@ -312,3 +339,4 @@ def steer():
     _probe_cache_folders_once()
     _runtime_from_cache()
     _runtime_in_background()
+    _type_plain_arrays_directly()

@@ -63,7 +63,8 @@ def test_numba_config_file_still_read(tmp_path):
 
 def test_render_imports_only_its_integrator(tmp_path):
     """And a render from numba's cache (the second process) installs none of numba's
-    compile registries (numba.np.arraymath and arrayobj are among them)."""
+    compile registries (numba.np.arraymath and arrayobj are among them), nor types an
+    argument by numba's MaskedArray check (which imports numpy.ma)."""
     code = textwrap.dedent(f"""
         import sys
         from fray.cli import main
@@ -73,12 +74,40 @@ def test_render_imports_only_its_integrator(tmp_path):
         assert "fray.engine.integrators.path" not in sys.modules
         for unused in ("PIL", "embreex"):  # the PNG is fray's own; no meshes, no Embree
             assert unused not in sys.modules, unused
-        print(*(m for m in ("numba.np.arraymath", "numba.np.arrayobj") if m in sys.modules))
+        print(*(m for m in ("numba.np.arraymath", "numba.np.arrayobj", "numpy.ma")
+                if m in sys.modules))
     """)
     for warm in (False, True):
         r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr[-2000:]
         assert not warm or r.stdout.strip() == "", r.stdout
+
+
+def test_plain_arrays_typed_as_numbas_own_rule():
+    """fray types exact ndarrays without numba's MaskedArray check (`_numba`): the same
+    numba types as numba's rule, and its errors, for every layout and dtype kind."""
+    import numba
+    import numpy as np
+    import pytest
+    from numba.core import errors
+    from numba.core.typing import typeof as numba_typeof
+
+    def numbas(array):
+        context = numba_typeof._TypeofContext(numba_typeof.Purpose.argument)
+        return numba_typeof._typeof_ndarray(array, context)  # numba's, not the registered
+
+    readonly = np.arange(6.0)
+    readonly.flags.writeable = False
+    arrays = [np.zeros(3), np.zeros((2, 3), order="F"), np.zeros((4, 4))[:, ::2],
+              np.zeros(()), np.zeros((2, 1, 3), np.int8), readonly, np.zeros(2, np.complex64),
+              np.zeros(2, [("a", "f8"), ("b", "i4")]), np.zeros(2, "datetime64[s]"),
+              np.zeros(3, bool), np.broadcast_to(np.ones(3), (4, 3))]
+    for array in arrays:
+        assert numba.typeof(array) == numbas(array), array
+    with pytest.raises(errors.NumbaValueError, match="Unsupported array dtype"):
+        numba.typeof(np.zeros(2, np.float16).astype("V2"))
+    with pytest.raises(errors.NumbaTypeError, match="MaskedArray"):
+        numba.typeof(np.ma.zeros(3))
 
 
 def test_numba_extensions_still_load(tmp_path):
@@ -170,3 +199,51 @@ def test_cached_kernel_links_into_a_new_compile(tmp_path):
         r = subprocess.run([sys.executable, "-c", LINKED, warm], capture_output=True,
                            text=True, env=env)
         assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr[-2000:]
+
+
+EXITING_SCENE = textwrap.dedent("""
+    import atexit, sys, threading, time
+    from pathlib import Path
+    import fray
+
+    HERE = Path(__file__).parent
+
+    def at_exit():  # an interpreter exit has stopped the main thread by now; _leave not
+        alive = threading.main_thread().is_alive()
+        (HERE / "atexit-ran").write_text("fast" if alive else "usual")
+
+    atexit.register(at_exit)
+    sys.stdout.write("unflushed line without its newline")
+
+    def late():
+        time.sleep(float((HERE / "thread-delay").read_text()))
+        (HERE / "thread-done").write_text("yes")
+
+    if (HERE / "thread-delay").exists():
+        threading.Thread(target=late).start()  # not a daemon: the process must wait
+
+    def scene():
+        ball = fray.implicit(lambda x, y, z: x * x + y * y + z * z - 1.0)
+        return fray.Scene(camera=fray.look_at((0, 0, 5), (0, 0, 0)), objects=[fray.obj(ball)])
+""")
+
+
+def test_process_exit_skips_teardown_but_not_handlers_or_output(tmp_path):
+    """The `fray` process ends by os._exit after its atexit handlers and a flush; with a
+    Python thread still running it waits for it, as an interpreter exit would."""
+    (tmp_path / "ends.py").write_text(EXITING_SCENE)
+    cmd = [sys.executable, "-m", "fray.cli", "render", str(tmp_path / "ends.py"), "-W", "4",
+           "-H", "3", "--quiet", "-o", str(tmp_path / "e.exr")]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "unflushed line without its newline" in r.stdout
+    assert (tmp_path / "e.exr").stat().st_size > 0
+    assert (tmp_path / "atexit-ran").read_text() == "fast"
+    (tmp_path / "thread-delay").write_text("0.5")
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert (tmp_path / "thread-done").exists()
+    assert (tmp_path / "atexit-ran").read_text() == "usual"
+    bad = subprocess.run([*cmd[:4], str(tmp_path / "missing.py")], capture_output=True,
+                         text=True)
+    assert bad.returncode == 2 and "missing.py" in bad.stderr

@@ -103,16 +103,41 @@ def _run(argv) -> int:
 
 
 def main(argv=None) -> int:
-    """Run the command line ``argv`` (default: sys.argv[1:]); return the exit status."""
+    """Run the command line ``argv`` (default: sys.argv[1:]); return the exit status.
+
+    With no ``argv`` this is the `fray` process itself, which ends here (`_leave`)."""
     if argv is not None:
         return _main([str(a) for a in argv])
-    try:  # the `fray` process itself: it ends when this returns
-        return _main(sys.argv[1:])
+    try:
+        status = _main(sys.argv[1:])
     finally:
         # Interpreter exit runs one full collection over every object left (numba's
         # alone are some 300,000): 0.15 s of CPU measured, to free memory the OS takes
         # back anyway. Frozen objects are skipped.
         gc.freeze()
+    return _leave(status)
+
+
+def _leave(status: int) -> int:
+    """End the process with ``status`` once its exit handlers have run and its output
+    is flushed, without the interpreter's teardown of every module and object (~20 ms
+    of a warm render's 0.35 s, measured: `bench/startup.py`): the OS frees the memory.
+
+    Only where the main thread is the last Python thread: otherwise, or where a flush
+    fails (a closed pipe), this returns and the interpreter exits as usual."""
+    import atexit
+    import threading
+
+    run_exit_handlers = getattr(atexit, "_run_exitfuncs", None)  # CPython's
+    if threading.active_count() > 1 or run_exit_handlers is None:
+        return status
+    run_exit_handlers()  # what a normal exit runs first (logging's flush, numba's)
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        return status
+    os._exit(0 if status is None else int(status))
 
 
 def _main(argv) -> int:
