@@ -300,6 +300,44 @@ def _runtime_in_background():
     threading.Thread(target=run, name="fray-nrt").start()
 
 
+class _CacheOnFirstUse:
+    """A fray kernel's numba cache (`FunctionCache`), made when numba first asks it for
+    anything: at the kernel's first call, not at its module's import."""
+
+    __slots__ = ("_function", "_made")
+
+    def __init__(self, function):
+        self._function = function
+        self._made = None
+
+    def __getattr__(self, name):
+        if self._made is None:
+            from numba.core import dispatcher
+
+            self._made = dispatcher.FunctionCache(self._function)
+        return getattr(self._made, name)
+
+
+def _cache_kernels_on_first_use():
+    """numba sets up each `cache=True` kernel's cache as its module imports (finds its
+    locator, stamps its source: `_cache_stamps`): 16-18 ms of CPU for the 133 kernels a
+    render's imports define, of which it calls about ten (measured). fray's own kernels
+    set it up at their first use; other functions keep numba's way, which reports an
+    uncacheable one at its definition."""
+    from numba.core import dispatcher
+
+    full = dispatcher.Dispatcher.enable_caching
+
+    def enable_caching(self):
+        if getattr(self.py_func, "__module__", "").startswith("fray."):
+            self._cache = _CacheOnFirstUse(self.py_func)
+        else:
+            full(self)
+
+    enable_caching.__doc__ = full.__doc__
+    dispatcher.Dispatcher.enable_caching = enable_caching
+
+
 def _type_plain_arrays_directly():
     """numba types each new kind of array argument in Python once per process, and its
     rule first asks whether the array is a numpy.ma.MaskedArray: the first such check
@@ -340,3 +378,4 @@ def steer():
     _runtime_from_cache()
     _runtime_in_background()
     _type_plain_arrays_directly()
+    _cache_kernels_on_first_use()

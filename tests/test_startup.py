@@ -247,3 +247,38 @@ def test_process_exit_skips_teardown_but_not_handlers_or_output(tmp_path):
     bad = subprocess.run([*cmd[:4], str(tmp_path / "missing.py")], capture_output=True,
                          text=True)
     assert bad.returncode == 2 and "missing.py" in bad.stderr
+
+
+FIRST_USE = textwrap.dedent("""
+    import sys
+    import numba
+    from numba.core.caching import FunctionCache
+    from fray._numba import _CacheOnFirstUse
+    from fray.expr.noise import perlin
+    sys.path.insert(0, sys.argv[2])
+    from user_kernel import twice  # a user's cache=True function: numba's own cache
+    assert type(twice._cache) is FunctionCache
+    assert type(perlin._cache) is _CacheOnFirstUse and perlin._cache._made is None
+    value = perlin(0.3, 1.7, -2.2)
+    assert type(perlin._cache._made) is FunctionCache
+    hits, misses = (sum(c.values()) for c in (perlin.stats.cache_hits,
+                                                 perlin.stats.cache_misses))
+    assert (hits, misses) == ((1, 0) if sys.argv[1] == "warm" else (0, 1)), (hits, misses)
+    print(repr(value))
+""")
+
+
+def test_fray_kernels_set_up_their_cache_at_first_use(tmp_path):
+    """A fray kernel's numba cache is made at its first call, and it still saves the
+    compiled kernel there and loads it in the next process; other functions keep
+    numba's cache as numba makes it."""
+    (tmp_path / "user_kernel.py").write_text(
+        "import numba\n\n\n@numba.njit(cache=True)\ndef twice(x):\n    return 2 * x\n")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    values = []
+    for warm in ("cold", "warm"):
+        r = subprocess.run([sys.executable, "-c", FIRST_USE, warm, str(tmp_path)],
+                           capture_output=True, text=True, env=env)
+        assert r.returncode == 0, r.stderr[-2000:]
+        values.append(r.stdout.strip())
+    assert values[0] == values[1]
