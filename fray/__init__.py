@@ -41,6 +41,10 @@ from . import _numba  # noqa: E402  (after the environment above, before any ker
 
 _numba.steer()
 
+from . import _dataclass_code  # noqa: E402  (before fray's first dataclass)
+
+_dataclass_code.install()
+
 from ._version import __version__  # noqa: E402
 from .engine.image import Image  # noqa: E402
 from .engine.renderer import RenderInterrupted, render  # noqa: E402

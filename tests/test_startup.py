@@ -282,3 +282,45 @@ def test_fray_kernels_set_up_their_cache_at_first_use(tmp_path):
         assert r.returncode == 0, r.stderr[-2000:]
         values.append(r.stdout.strip())
     assert values[0] == values[1]
+
+
+DATACLASS_CODE = textwrap.dedent("""
+    import dataclasses, sys
+    import fray
+    from fray.scene.lights import PointLight
+    methods = dataclasses.exec.__self__
+    light = PointLight((1.0, 2.0, 3.0))
+    assert light == PointLight((1.0, 2.0, 3.0)) and "PointLight(" in repr(light)
+    try:
+        light.position = (0.0, 0.0, 0.0)
+    except dataclasses.FrozenInstanceError:
+        pass
+    else:
+        raise AssertionError("no longer frozen")
+
+    @dataclasses.dataclass(frozen=True)
+    class Users:  # a module that is not fray's: compiled by dataclasses as always
+        a: int = 1
+    assert Users() == Users(1) and hash(Users()) == hash(Users(1))
+    assert all("Users" not in text for text in methods._known())
+    print(methods.compiled)
+""")
+
+
+def test_dataclass_methods_compiled_once_per_cache_folder(tmp_path):
+    """fray's dataclass methods are compiled in the first process only; a damaged file
+    is compiled afresh and rewritten; other dataclasses are left to `dataclasses`."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+
+    def compiled():
+        r = subprocess.run([sys.executable, "-c", DATACLASS_CODE], capture_output=True,
+                           text=True, env=env)
+        assert r.returncode == 0, r.stderr[-2000:]
+        return int(r.stdout.split()[-1])
+
+    assert compiled() > 20  # fray's classes, made by `import fray`
+    assert compiled() == 0
+    (entry,) = (tmp_path / "numba" / "fray-dataclasses").iterdir()
+    entry.write_bytes(b"not marshal data")
+    assert compiled() > 20
+    assert compiled() == 0
