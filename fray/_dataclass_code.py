@@ -15,6 +15,7 @@ import dataclasses
 import importlib.util
 import marshal
 import os
+import types
 
 _FORMAT = 1  # of the file's contents
 _MOST = 2000  # texts kept in the file (fray has ~150)
@@ -36,7 +37,9 @@ class _CompiledMethods:
             try:
                 with open(self._path, "rb") as f:
                     form, codes = marshal.load(f)
-                if form == _FORMAT and isinstance(codes, dict):
+                if form == _FORMAT and isinstance(codes, dict) and all(
+                        isinstance(k, str) and isinstance(v, types.CodeType)
+                        for k, v in codes.items()):
                     self._codes = codes
             except Exception:  # missing, or written by something else: compile afresh
                 pass

@@ -4,6 +4,7 @@ installed only when something compiles, yet numba's BLAS-backed np.dot still rig
 (checked against NumPy), and cached kernels that still link into new compiles."""
 
 import gc
+import marshal
 import os
 import subprocess
 import sys
@@ -321,6 +322,7 @@ def test_dataclass_methods_compiled_once_per_cache_folder(tmp_path):
     assert compiled() > 20  # fray's classes, made by `import fray`
     assert compiled() == 0
     (entry,) = (tmp_path / "numba" / "fray-dataclasses").iterdir()
-    entry.write_bytes(b"not marshal data")
-    assert compiled() > 20
-    assert compiled() == 0
+    for damaged in (b"not marshal data", marshal.dumps((1, {"text": 2}))):
+        entry.write_bytes(damaged)
+        assert compiled() > 20
+        assert compiled() == 0
