@@ -1,5 +1,7 @@
 """Where the screw's render time goes (issue 10): CPU per phase of one 640x480 render.
 
+`--scene SPEC` profiles another scene (a name or a scene file, as `fray render` takes).
+
 Wraps, from Python, the march calls (by kind: closest-hit from outside the box, any-hit
 from outside, rays starting inside), `closest_hit`, `shadow_transmittance`, the surface
 normals and spawn offsets, and reports per-render CPU medians (process time: both
@@ -63,6 +65,7 @@ def main():
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--size", type=int, nargs=2, default=(640, 480))
     ap.add_argument("--save", help="npz of the last render's march calls")
+    ap.add_argument("--scene", default="screw", help="scene name or file (default: screw)")
     args = ap.parse_args()
     implicit.march = _march(implicit.march)
     S = implicit.ImplicitSurface
@@ -74,7 +77,7 @@ def main():
     whitted.shadow_transmittance = _timed(
         "shadow_transmittance", whitted.shadow_transmittance,
         lambda a, k: int(np.count_nonzero(np.asarray(a[3]) > 0)))
-    scene = load_scene("screw")[0]
+    scene = load_scene(args.scene)[0]
     w, h = args.size
     renderer.render(scene, 64, 48)
     renderer.render(scene, w, h)
@@ -92,7 +95,7 @@ def main():
         nrays = dict(N)
     med = {k: statistics.median(v) for k, v in rows.items()}
     tot = med["render total"]
-    print(f"screw {w}x{h}, median CPU s of {args.runs} renders (process time, both threads)")
+    print(f"{args.scene} {w}x{h}, median CPU s of {args.runs} renders (process time, both threads)")
     for k in sorted(med, key=lambda k: -med[k]):
         n = nrays.get(k, 0)
         per = (f"  {1e6 * med[k] / n:6.2f} us/ray ({n} rays)" if k in RAYS
