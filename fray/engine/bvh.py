@@ -111,7 +111,18 @@ def _rays(origins, directions, tmax):
     tm = np.asarray(tmax, dtype=np.float64)
     if np.isnan(tm).any() or (tm < 0).any():
         raise ValueError("tmax must be >= 0 (and not NaN)")
-    return o, d, np.ascontiguousarray(np.broadcast_to(tm, (n,)))
+    tm = np.ascontiguousarray(np.broadcast_to(tm, (n,)))
+    return _read_only(o), _read_only(d), _read_only(tm)
+
+
+def _read_only(a):
+    """A read-only view of ``a``: the kernels then see one type whether ``_rays`` copied
+    an input (writable) or kept a broadcast view of it (read-only); each mix of the two
+    was a compile of its own (the test suite made three of `closest_kernel`, ~40 s each)."""
+    if a.flags.writeable:
+        a = a.view()
+        a.flags.writeable = False
+    return a
 
 
 class QuadricAccelerator:

@@ -426,10 +426,11 @@ def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _march(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, max_steps,
-           monotone=0.0):
+           monotone):
     """`march` on the arrays, in chunks of the scratch's width, on as many threads as it
     has blocks (`new_scratch`: `numba.get_num_threads` in a kernel stops it from being
-    cached).  Thread w takes
+    cached).  Every argument is given: an omitted one would be a second specialisation,
+    a second compile of this, fray's largest kernel (~40 s).  Thread w takes
     chunks w, w + nw, w + 2 nw, ...: prange alone gives each thread one contiguous run
     of chunks, and the costly rays (those that reach the surface) sit together in a
     band, so one thread idled (field150's march: the slower thread had 1.26x half the

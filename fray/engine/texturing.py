@@ -161,7 +161,7 @@ def hit_materials(built, hits, idx):
         return built.materials, hits.obj, hits.normal
     obj = hits.obj[idx]
     table = built.materials[obj]
-    row = np.full(len(hits.obj), -1, dtype=np.int64)
+    row = np.full(len(hits.obj), -1, dtype=hits.obj.dtype)  # one kernel type either way
     row[idx] = np.arange(len(idx))
     normal = hits.normal
     which = tx.of_object[obj]

@@ -78,6 +78,6 @@ def test_chunk_width_and_threads_do_not_change_a_hit():
         res = k.Results(np.empty(len(o)), np.empty(len(o), np.int8), np.empty(len(o), np.int8))
         scratch = k.new_scratch(vt.nregs, gt.nregs, width, threads)
         k._march(tapes, k.Rays(o, d, t0, t1), res, scratch, True, True, surf.eps, np.inf,
-                 surf.REFINE, surf.MAX_STEPS)
+                 surf.REFINE, surf.MAX_STEPS, 0.0)
         assert np.array_equal(res.t_hit, ref.t_hit)
         assert np.array_equal(res.status, ref.status)

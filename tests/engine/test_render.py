@@ -459,6 +459,7 @@ def test_camera_pixel_rays_are_the_renderers_rays():
     """Camera.pixel_rays (NumPy, for hand tracing) and the camera kernel give the same
     rays at 1 spp."""
     from fray.engine.kernels import camera_rays
+    from fray.engine.sampler import INDEPENDENT
 
     cam = fray.look_at((1.0, 2.0, 5.0), (0.0, 0.3, 0.0), fov=35)
     w, h = 17, 11
@@ -466,6 +467,6 @@ def test_camera_pixel_rays_are_the_renderers_rays():
     eye, r, u, f = cam.basis()
     dirs = np.empty((w * h, 3))
     camera_rays(0, w * h, r, u, f, np.tan(np.radians(cam.fov) / 2), w, h,
-                np.arange(w * h, dtype=np.int64), 1, 0, dirs)
+                np.arange(w * h, dtype=np.int64), 1, 0, dirs, INDEPENDENT)  # as renders call it
     np.testing.assert_allclose(d, dirs, atol=1e-14)
     np.testing.assert_array_equal(o, np.broadcast_to(eye, o.shape))
