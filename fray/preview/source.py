@@ -90,10 +90,21 @@ def _resolved(file: str) -> Path:
     return Path(file).resolve()  # cached: resolving ~1000 module files costs ~20 ms
 
 
+def _modules_now() -> dict:
+    """A copy of sys.modules. The render runs on a worker thread while other threads
+    may import: a copy taken while one does raises "dictionary changed size during
+    iteration" (seen once in the test suite, under load); it is taken again."""
+    while True:
+        try:
+            return sys.modules.copy()
+        except RuntimeError:
+            continue
+
+
 def _local_modules(folder: Path) -> list[str]:
     """Names in sys.modules whose file lies under `folder` (fray's own excepted)."""
     names = []
-    for name, module in list(sys.modules.items()):
+    for name, module in _modules_now().items():
         file = getattr(module, "__file__", None)
         if not isinstance(file, str):
             continue
