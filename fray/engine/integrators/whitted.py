@@ -48,7 +48,9 @@ def radiance(band, origins, dirs, first):
     pixels, spp, seed, stats = band.pixels, band.spp, band.seed, band.stats
     n = len(dirs)
     rad = np.zeros((n, 3))
-    weight = np.broadcast_to(np.ones(3), (n, 3))  # w * x == x: the first bounce's weight
+    # w * x == x: the first bounce's weight; an array of the later bounces' type (a
+    # broadcast view was a second compile of each kernel taking it, ~3 s each)
+    weight = np.ones((n, 3))
     sample_id = np.arange(n)
     ambient = np.asarray(scene.ambient, dtype=np.float64)
     sky, sky_args = background(built, scene)  # the sky's colours or an environment map
