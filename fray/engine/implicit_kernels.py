@@ -41,6 +41,7 @@ from .implicit_monotone import (
     _monotone_pick,
     _monotone_test,
     _narrow_points,
+    _slope_free,
     _slope_range,
     _wide_brackets,
 )
@@ -393,18 +394,23 @@ def _march_chunk(tapes, rays, res, scratch, use_mvf, guess, eps, first, refine, 
                 run_points(code, consts, regs, pts, nprobe)
                 nund = _probe_crossings(res, s, eps, nund, lanes, work, rest_lists)
         ncand = _halve_or_pick(eps, guess, nund, lanes, work, rest_lists)
+        nslope = 0  # pieces the slope bound tries, after the candidates in cand
         if monotone > 0.0 and nund > 0:  # pieces up to `monotone` long: one root at most?
             nmono = _monotone_pick(monotone, eps, nund, lanes, work, rest_lists)
             if nmono > 0:
                 run_intervals(gcode, gconsts, glo, ghi, mvf_lo, mvf_hi, nmono)
-                ncand = _monotone_test(gouts, rays, s, nmono, ncand, lanes, work, rest_lists)
-        if ncand > 0:
-            _points_at(rays, s, lanes.t, cand, ncand, pts)
-            run_points(code, consts, regs, pts, ncand)
-            for j in range(ncand):
+                ncand, nslope = _monotone_test(gouts, rays, s, nmono, ncand, lanes, work,
+                                               rest_lists)
+        if ncand + nslope > 0:
+            npts = ncand + nslope  # F at both ends of each
+            _points_at(rays, s, lanes.t, cand, npts, pts)
+            run_points(code, consts, regs, pts, npts)
+            for j in range(npts):
                 f_start[j] = regs[out, j]
-            _points_at(rays, s, lanes.t_end, cand, ncand, pts)
-            run_points(code, consts, regs, pts, ncand)
+            _points_at(rays, s, lanes.t_end, cand, npts, pts)
+            run_points(code, consts, regs, pts, npts)
+            if nslope > 0:
+                _slope_free(gouts, rays, res, s, ncand, nslope, lanes, work, rest_lists)
             nbr = _find_brackets(rays, res, s, ncand, lanes, brackets, work, cand)
             for _ in range(MAX_NARROW if monotone > 0.0 and nbr > 0 else 0):
                 nwide = _wide_brackets(nbr, brackets, cand, lists.mvf)  # monotone ones

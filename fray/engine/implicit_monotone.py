@@ -10,6 +10,9 @@ where an eps candidate is only a guess); a change: exactly one root, the ray's f
 in a bracket longer than eps, which false position narrows to CLOSE
 (`_wide_brackets`, relative; no `refine` steps follow, they would only move it by
 rounding): the reported root is within ~1e-12 t of the crossing, far tighter than eps.
+Where the enclosure holds 0 (near a tangent: the silhouettes' grazing rays), F's end
+values, evaluated with the candidates', and the same enclosure bound F over the piece
+(`_slope_floor`, `_slope_free`): a bound off 0 proves the piece free without halving.
 Valid only where the gradient tape encloses F's slopes: continuous fields
 (`ImplicitSurface.continuous`, as for the mean-value form).
 """
@@ -17,7 +20,7 @@ Valid only where the gradient tape encloses F's slopes: continuous fields
 import numpy as np
 
 from .implicit_roots import _points_at, _secant_or_mid
-from .implicit_state import _step
+from .implicit_state import _accept, _step
 
 # with monotone pieces on, every bracket is narrowed until its ends are this close,
 # relative to t (instead of the `refine` steps): narrowing a monotone bracket to eps only left
@@ -78,20 +81,73 @@ def _monotone_test(gouts, rays, s, nmono, ncand, lanes, work, lists):
     """Given the gradient tape's enclosures over the picked boxes: a piece whose ∇F·d
     enclosure is finite and excludes 0 joins the candidates (appended to `lists.cand`
     after the first ncand), its h set back to the whole piece (it was shrunk, and a
-    candidate the ray steps over keeps h).  The others stay shrunk, as today.  Returns
-    the number of candidates."""
+    candidate the ray steps over keeps h).  The others stay shrunk; those with a finite
+    enclosure follow the candidates in `lists.cand` for the slope bound (`_slope_free`),
+    their slots of `lists.mvf` in `lists.undecided` (read by the pick already).
+    Returns (number of candidates, number for the slope bound)."""
     dirs = rays.dirs
     t, h, t_end = lanes.t, lanes.h, lanes.t_end
-    active, mono, cand = lists.active, lists.mvf, lists.cand
+    active, mono, undecided, cand = lists.active, lists.mvf, lists.undecided, lists.cand
     glo, ghi = work.glo, work.ghi
+    nslope = 0
     for q in range(nmono):
         r = active[mono[q]]
         dl, dh = _slope_range(dirs, glo, ghi, gouts, s + r, q)
-        if -np.inf < dl and dh < np.inf and (dl > 0.0 or dh < 0.0):  # finite (not NaN)
-            h[r] = t_end[r] - t[r]
-            cand[ncand] = r
-            ncand += 1
-    return ncand
+        if -np.inf < dl and dh < np.inf:  # finite (not NaN)
+            if dl > 0.0 or dh < 0.0:
+                h[r] = t_end[r] - t[r]
+                cand[ncand] = r
+                ncand += 1
+            else:
+                undecided[nslope] = q
+                nslope += 1
+    for k in range(nslope):
+        cand[ncand + k] = active[mono[undecided[k]]]
+    return ncand, nslope
+
+
+@_step
+def _slope_floor(fa, fb, dl, dh, w):
+    """A lower bound of F over a piece of length w with F(0) = fa, F(w) = fb and F' in
+    [dl, dh] (dl <= 0 <= dh): F(τ) >= fa + dl τ and F(τ) >= fb - dh (w - τ), and the
+    larger of the two lines is lowest where they meet (below that point elsewhere, so
+    the value is a bound wherever they meet), less a margin for rounding as in
+    `_mean_value_test`'s.  -inf when no bound follows (a NaN, or dl = dh = 0)."""
+    span = dh - dl
+    if not (fa > 0.0 and fb > 0.0 and span > 0.0):
+        return -np.inf
+    v = (fa * dh - fb * dl + dl * dh * w) / span
+    return v - 1e-6 * (fa + fb + span * w) - 1e-10
+
+
+@_step
+def _slope_free(gouts, rays, res, s, ncand, nslope, lanes, work, lists):
+    """The slope bound on the pieces the monotone test left (`_monotone_test`): F at their
+    ends (f_start, f_val at slots ncand .. ncand + nslope - 1 of `lists.cand`) and the
+    ∇F·d enclosure [dl, dh] over their boxes bound F from below (`_slope_floor`), and,
+    negated, from above.  A bound that keeps F off 0 proves the piece free: the ray
+    accepts all of it (h back to its length; it stays that long, as after a shrink).
+    A grazing ray's F has a shallow minimum between two positive ends, which a box's
+    enclosure cannot separate from 0 without many halvings."""
+    dirs, t1 = rays.dirs, rays.t1
+    t_hit, status, flags = res
+    t, h, t_end, mvf_len, side, shrunk = lanes
+    undecided, cand = lists.undecided, lists.cand
+    f_start, f_val, glo, ghi = work.f_start, work.f_val, work.glo, work.ghi
+    for k in range(nslope):
+        j = ncand + k
+        r = cand[j]
+        g = s + r
+        dl, dh = _slope_range(dirs, glo, ghi, gouts, g, undecided[k])
+        fa = f_start[j]
+        fb = f_val[j]
+        w = t_end[r] - t[r]
+        if _slope_floor(fa, fb, dl, dh, w) > 0.0:
+            h[r] = w
+            _accept(t, t_end, h, side, shrunk, t1, t_hit, status, r, g, 1, 2.0)
+        elif _slope_floor(-fa, -fb, -dh, -dl, w) > 0.0:
+            h[r] = w
+            _accept(t, t_end, h, side, shrunk, t1, t_hit, status, r, g, -1, 2.0)
 
 
 @_step
