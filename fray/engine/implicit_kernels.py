@@ -24,7 +24,8 @@ step of it, for all the chunk's active rays at once:
                        ends (`_probe_points`); an end past a crossing is a hit at once
                        (`implicit_probe`);
 4. `_halve_or_pick`    undecided pieces longer than eps shrink, others are kept;
-   (closest hit: `implicit_monotone` makes monotone pieces candidates too)
+   (closest hit: `implicit_monotone` makes monotone pieces candidates too, and
+   proves near-tangent ones free by F's end values and slope bounds)
 5. `_find_brackets`    F at the kept pieces' ends: a change of side is a bracket;
 6. `_secant_points`,   false position in every bracket, `refine` times,
    `_update_brackets`  then `_report_hits` (5-6: `implicit_roots`);
