@@ -2,8 +2,8 @@
 
 `dataclasses` writes each method it generates (``__init__``, ``__repr__``, ``__eq__``,
 ``__hash__``, a frozen class's ``__setattr__`` ...) as source text and compiles it in
-every process: 117 compiles, 16 of the 23 ms of CPU that the 24 dataclasses a render
-imports cost (measured on the warm 8x6 screw). For fray's own classes the compiled code
+every process: 117 compiles, ~16 ms of the 18-23 ms of CPU that the 24 dataclasses a
+render imports cost (measured on the warm 8x6 screw). For fray's own classes the compiled code
 comes from a file under NUMBA_CACHE_DIR instead, keyed by the exact text (a changed
 class has new text, compiled and added), one file per bytecode format. Other modules'
 dataclasses compile as before. See docs/architecture.md, "Process start-up".
@@ -71,7 +71,6 @@ class _CompiledMethods:
 
         if len(self._codes) > _MOST:
             self._codes = {text: self._codes[text] for text in self._used}
-
         try:
             os.makedirs(os.path.dirname(self._path), exist_ok=True)
             with atomic_write(self._path) as temp, open(temp, "wb") as f:
