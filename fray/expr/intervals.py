@@ -476,19 +476,10 @@ def run_intervals(code, consts, lo, hi, inlo, inhi, n):
                 lo[d, k] = rl
                 hi[d, k] = rh
         elif op == SINCOS:  # two outputs: sin into d, cos into b
-            # an output register may be the argument's: the same row index then (not an
-            # equal value) lets LLVM vectorise, where its overlap check would fail
-            if d == a:
-                _sincos_rows(lo, hi, a, a, b, n, True, False)
-            elif b == a:
-                _sincos_rows(lo, hi, a, d, a, n, True, False)
-            else:
-                _sincos_rows(lo, hi, a, d, b, n, True, False)
+            # (`compile_tape` never writes an instruction's output over its operand)
+            _sincos_rows(lo, hi, a, d, b, n, True, False)
         elif op == SIN or op == COS:
-            if d == a:
-                _sincos_rows(lo, hi, a, a, a, n, False, op == COS)
-            else:
-                _sincos_rows(lo, hi, a, d, d, n, False, op == COS)
+            _sincos_rows(lo, hi, a, d, d, n, False, op == COS)
         elif op == SELECT:
             _op_lanes(SELECT, consts[i], lo, hi, a, b, c, d, n)
         else:

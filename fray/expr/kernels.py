@@ -135,19 +135,10 @@ def run_points(code, consts, regs, inp, n):
                 x = regs[a, k]
                 regs[d, k] = math.sqrt(x) if x >= 0.0 else NAN
         elif op == SINCOS:  # two outputs: sin into d, cos into b
-            # an output register may be the argument's: the same row index then (not an
-            # equal value) lets LLVM vectorise, where its overlap check would fail
-            if d == a:
-                _sincos_rows(regs, a, a, b, n, True, False)
-            elif b == a:
-                _sincos_rows(regs, a, d, a, n, True, False)
-            else:
-                _sincos_rows(regs, a, d, b, n, True, False)
+            # (`compile_tape` never writes an instruction's output over its operand)
+            _sincos_rows(regs, a, d, b, n, True, False)
         elif op == SIN or op == COS:
-            if d == a:
-                _sincos_rows(regs, a, a, a, n, False, op == COS)
-            else:
-                _sincos_rows(regs, a, d, d, n, False, op == COS)
+            _sincos_rows(regs, a, d, d, n, False, op == COS)
         elif op == EXP:
             for k in range(n):
                 regs[d, k] = math.exp(regs[a, k])

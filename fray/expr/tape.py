@@ -5,8 +5,11 @@ Opcodes and what a node's `value` means come from `ops.TABLE`.
 The numba interpreters (`kernels.py`) run any tape, so a new field costs no
 compilation.  Registers are reused once a value's last reader has run
 (linear-scan allocation), so a 5,000-node field needs only as many registers
-as values live at once.  A sin and a cos of one argument share one SINCOS
-instruction (two outputs).
+as values live at once; but never as the output of that reader itself.  An
+instruction that wrote over one of its own operands (d == a) made LLVM's runtime
+overlap check send the interpreters' lane loop down its scalar path: with
+distinct registers the same tapes run ~2x faster (`bench/tape_speed.py`).
+A sin and a cos of one argument share one SINCOS instruction (two outputs).
 """
 
 from __future__ import annotations
@@ -86,13 +89,13 @@ def compile_tape(outputs, variables=("x", "y", "z")) -> Tape:
         if i in fused:  # made with its partner
             continue
         srcs = [reg_of[index[id(a)]] for a in n.args]
-        # free the registers whose last reader is this instruction, then reuse one
+        reg_of[i] = new_register()  # before freeing the operands: never one of them
+        dying = []  # the registers whose last reader is this instruction
         for a in n.args:
             j = index[id(a)]
             if last_use[j] == i:
                 last_use[j] = -1  # free once even if read twice
-                free.append(reg_of[j])
-        reg_of[i] = new_register()
+                dying.append(reg_of[j])
         code[row, 0] = OPCODES[n.op]
         code[row, 1] = reg_of[i]
         code[row, 2:2 + len(srcs)] = srcs
@@ -101,6 +104,7 @@ def compile_tape(outputs, variables=("x", "y", "z")) -> Tape:
             reg_of[j] = new_register()
             sin_reg, cos_reg = (reg_of[i], reg_of[j]) if n.op == "sin" else (reg_of[j], reg_of[i])
             code[row] = (TAPE_ONLY["sincos"], sin_reg, srcs[0], cos_reg, 0)
+        free.extend(dying)  # free for later instructions (after a SINCOS's second output)
         param = OPS[n.op].param
         if param == "name":
             if n.value not in var_index:

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from fray import expr as fe
 from fray.expr import compile_tape, gradient, trace_scalar
 from fray.expr.kernels import eval_intervals, eval_points
+from fray.expr.ops import OPCODES, TABLE, TAPE_ONLY
 
 SETTINGS = settings(max_examples=60, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -181,3 +182,30 @@ def test_interval_encloses_sampled_values(tree, seed):
     tol = np.where(np.isinf(v), 0.0, 1e-9 * (1 + np.abs(v)))
     assert np.all(v >= ilo - tol), (ilo, v.min())
     assert np.all(v <= ihi + tol), (ihi, v.max())
+
+
+def _operands(row):
+    """(registers an instruction reads, registers it writes)."""
+    op, d, a, b, c = (int(v) for v in row)
+    if op == OPCODES["var"]:  # a is the variable's index, no register
+        return (), (d,)
+    if op == OPCODES["const"]:
+        return (), (d,)
+    if op == TAPE_ONLY["sincos"]:  # sin into d, cos into b
+        return (a,), (d, b)
+    arity = next(o.arity for o in TABLE if OPCODES[o.name] == op)
+    return (a, b, c)[:arity], (d,)
+
+
+@SETTINGS
+@given(TREES)
+def test_no_instruction_writes_over_its_own_operand(tree):
+    # an output over an operand sends the interpreters' lane loops to the scalar path
+    # (LLVM's overlap check fails): ~2x slower, the values the same
+    e = _trace(build(tree))
+    for tape in (compile_tape([e]), compile_tape(gradient(e))):
+        for row in tape.code:
+            reads, writes = _operands(row)
+            assert not set(reads) & set(writes), row
+            assert len(set(writes)) == len(writes), row
+            assert all(0 <= r < tape.nregs for r in (*reads, *writes)), row
