@@ -27,17 +27,15 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from tape_timing import boxes_loop, per_call, pieces, points_loop
 
 from fray.engine.build import build
-from fray.expr.intervals import run_intervals
-from fray.expr.kernels import run_points
 from fray.expr.ops import OPCODES, TAPE_ONLY
 from fray.scene.loader import load_scene
 
@@ -122,22 +120,6 @@ def _driver(name, args):
             f"        {name}({args})"]
 
 
-DRIVERS = """
-@JIT
-def drive_intervals(code, consts, lo, hi, inlo, inhi, n, reps):
-    for _ in range(reps):
-        run_intervals(code, consts, lo, hi, inlo, inhi, n)
-
-@JIT
-def drive_points(code, consts, regs, inp, n, reps):
-    for _ in range(reps):
-        run_points(code, consts, regs, inp, n)
-"""
-_interp = {"run_intervals": run_intervals, "run_points": run_points}
-exec(compile("import numba\nJIT = numba.njit(error_model='numpy', _nrt=False)\n" + DRIVERS,
-             "<drivers>", "exec"), _interp)
-
-
 def _module(lines, folder, stem):
     path = Path(folder) / f"{stem}.py"
     path.write_text(HEAD + "\n".join(lines) + "\n")
@@ -145,24 +127,6 @@ def _module(lines, folder, stem):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
-
-
-def _per_call(fn, args, n, runs):
-    reps = max(1, 200_000 // n)
-    fn(*args, n, 1)
-    times = []
-    for _ in range(runs):
-        t = time.perf_counter()
-        fn(*args, n, reps)
-        times.append((time.perf_counter() - t) / reps)
-    return statistics.median(times)
-
-
-def _inputs(surface, width, rng):
-    lo, hi = surface.lo[:, None], surface.hi[:, None]
-    mid = rng.uniform(lo, hi, (3, width))
-    half = 0.5 * surface.eps * 2.0 ** rng.uniform(5, 12, (3, width))
-    return np.ascontiguousarray(mid - half), np.ascontiguousarray(mid + half), mid
 
 
 def _compare(label, tape, kinds, inputs, runs, folder):
@@ -184,28 +148,27 @@ def _compare(label, tape, kinds, inputs, runs, folder):
         if points:
             mod.drive_gen(tape.consts, regs[0], mid, width, 1)
             compile_s = time.process_time() - t
-            _interp["drive_points"](tape.code, tape.consts, regs[1], mid, width, 1)
+            points_loop(tape.code, tape.consts, regs[1], mid, width, 1)
             same = all(np.array_equal(regs[0][o], regs[1][o], equal_nan=True) for o in tape.outs)
             ours = (tape.code, tape.consts, regs[1], mid)
             theirs = (tape.consts, regs[0], mid)
-            gen, interp = mod.drive_gen, _interp["drive_points"]
+            gen, interp = mod.drive_gen, points_loop
         else:
             mod.drive_gen(tape.consts, regs[0], regs[1], inlo, inhi, width, 1)
             compile_s = time.process_time() - t
-            _interp["drive_intervals"](tape.code, tape.consts, regs[2], regs[3], inlo, inhi,
-                                       width, 1)
+            boxes_loop(tape.code, tape.consts, regs[2], regs[3], inlo, inhi, width, 1)
             same = all(np.array_equal(regs[0][o], regs[2][o], equal_nan=True)
                        and np.array_equal(regs[1][o], regs[3][o], equal_nan=True)
                        for o in tape.outs)
             ours = (tape.code, tape.consts, regs[2], regs[3], inlo, inhi)
             theirs = (tape.consts, regs[0], regs[1], inlo, inhi)
-            gen, interp = mod.drive_gen, _interp["drive_intervals"]
+            gen, interp = mod.drive_gen, boxes_loop
         if not same:
             raise SystemExit(f"{label} {kind}: generated code differs from the interpreter")
         cells = []
         for n in LANES:
-            ti = _per_call(interp, ours, n, runs)
-            tg = _per_call(gen, theirs, n, runs)
+            ti = per_call(interp, ours, n, runs)
+            tg = per_call(gen, theirs, n, runs)
             cells.append(f"{ti / tg:.2f} ({1e9 * ti / n:.0f} ns)")
         print(f"| {label} | {kind} | {tape.size} | {compile_s:.1f} | " + " | ".join(cells))
 
@@ -225,7 +188,7 @@ def main(argv=None):
         sys.path.insert(0, folder)
         for name in args.scene or ["screw"]:
             for surface in build(load_scene(name)[0]).implicits:
-                inputs = _inputs(surface, max(LANES), rng)
+                inputs = pieces(surface, max(LANES), rng)
                 for label, tape in ((f"{name} value", surface.value_tape),
                                     (f"{name} gradient", surface.grad_tape)):
                     kinds = ["intervals op-major", "intervals lane-major"]

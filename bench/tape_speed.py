@@ -26,52 +26,29 @@ ROOT = Path(__file__).resolve().parents[1]
 LANES = (16, 64, 256, 1024)
 
 CHILD = r"""
-import json, sys, time, statistics, hashlib
-sys.path.insert(0, sys.argv[1])
-import numba
+import json, sys, hashlib
+sys.path.insert(0, sys.argv[1])  # the checkout to time, then bench/ for tape_timing
+sys.path.insert(1, sys.argv[3] + "/bench")
 import numpy as np
 from fray.engine.build import build
-from fray.expr.intervals import run_intervals
-from fray.expr.kernels import run_points
 from fray.scene.loader import load_scene
-
-@numba.njit(error_model="numpy", _nrt=False)
-def boxes(code, consts, lo, hi, inlo, inhi, n, reps):
-    for _ in range(reps):
-        run_intervals(code, consts, lo, hi, inlo, inhi, n)
-
-@numba.njit(error_model="numpy", _nrt=False)
-def points(code, consts, regs, inp, n, reps):
-    for _ in range(reps):
-        run_points(code, consts, regs, inp, n)
-
-def per_lane(fn, args, n):
-    reps = max(1, 100_000 // n)
-    fn(*args, n, 1)
-    times = []
-    for _ in range(7):
-        t = time.perf_counter()
-        fn(*args, n, reps)
-        times.append((time.perf_counter() - t) / reps)
-    return 1e9 * statistics.median(times) / n
+from tape_timing import boxes_loop, per_call, pieces, points_loop
 
 out, digest = {}, hashlib.sha256()
 for name in json.loads(sys.argv[2]):
     scene = load_scene(name)[0] if name != "field150" else load_scene(
         sys.argv[3] + "/bench/scenes/field150.py")[0]
     for s, surface in enumerate(build(scene).implicits):
-        rng = np.random.default_rng(s)
         width = max(json.loads(sys.argv[4]))
-        mid = rng.uniform(surface.lo[:, None], surface.hi[:, None], (3, width))
-        half = 0.5 * surface.eps * 2.0 ** rng.uniform(5, 12, (3, width))
-        inlo, inhi = np.ascontiguousarray(mid - half), np.ascontiguousarray(mid + half)
+        inlo, inhi, mid = pieces(surface, width, np.random.default_rng(s))
         for label, tape in (("value", surface.value_tape), ("gradient", surface.grad_tape)):
             lo, hi, regs = (np.zeros((tape.nregs, width)) for _ in range(3))
             for n in json.loads(sys.argv[4]):
                 key = f"{name} {label}"
-                out[f"{key} intervals {n}"] = per_lane(
-                    boxes, (tape.code, tape.consts, lo, hi, inlo, inhi), n)
-                out[f"{key} points {n}"] = per_lane(points, (tape.code, tape.consts, regs, mid), n)
+                out[f"{key} intervals {n}"] = 1e9 / n * per_call(
+                    boxes_loop, (tape.code, tape.consts, lo, hi, inlo, inhi), n)
+                out[f"{key} points {n}"] = 1e9 / n * per_call(
+                    points_loop, (tape.code, tape.consts, regs, mid), n)
             for o in tape.outs:
                 for a in (lo[o], hi[o], regs[o]):
                     digest.update(a.tobytes())

@@ -193,8 +193,7 @@ def _operands(row):
         return (), (d,)
     if op == TAPE_ONLY["sincos"]:  # sin into d, cos into b
         return (a,), (d, b)
-    arity = next(o.arity for o in TABLE if OPCODES[o.name] == op)
-    return (a, b, c)[:arity], (d,)
+    return (a, b, c)[:TABLE[op].arity], (d,)  # a table op's code is its row
 
 
 @SETTINGS
